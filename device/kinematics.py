@@ -8,23 +8,19 @@ Angles are radians inside; arrays broadcast, so a scalar works as well as a mill
 
 from __future__ import annotations
 
-import os
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 from enum import Enum
+from types import EllipsisType
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from device.blocks import run_in_blocks
 from device.geometry import Geometry
 
 FloatArray = NDArray[np.float64]
 _TWO_PI = 2.0 * np.pi
-
-# Long trajectories are evaluated in cache-sized blocks, on every core: numpy releases the GIL
-# inside its loops, so threads share the work; short ones (a planned rise) go in one piece.
-BLOCK_STEPS = 32_768
-PARALLEL_MIN_STEPS = 4 * BLOCK_STEPS
 
 
 @dataclass(frozen=True)
@@ -86,9 +82,10 @@ def singularity_margin(shank: ArrayLike, thigh: ArrayLike, geometry: Geometry) -
     singular posture (ankle, knee and slider collinear); negative beyond it, on the knee-backward
     branch, where the inverse map on the forward branch no longer gives the posture back.
     """
-    beta = knee_angle_between(_f(shank), _f(thigh), geometry)
-    size = np.abs(beta)
-    return np.asarray(np.sign(beta) * np.minimum(size, np.pi - size), dtype=np.float64)
+    aa, ak = np.broadcast_arrays(_f(shank), _f(thigh))
+    out = np.empty(aa.shape)
+    _margin_into(aa, ak, geometry, out, (np.empty(aa.shape), np.empty(aa.shape)))
+    return out
 
 
 def knee_branch(shank: ArrayLike, thigh: ArrayLike, geometry: Geometry) -> NDArray[np.bool_]:
@@ -96,64 +93,155 @@ def knee_branch(shank: ArrayLike, thigh: ArrayLike, geometry: Geometry) -> NDArr
     return np.asarray(singularity_margin(shank, thigh, geometry) > 0.0)
 
 
-def forward(shank: ArrayLike, thigh: ArrayLike, geometry: Geometry) -> ActuatorState:
+BlockHook = Callable[["ActuatorState", slice], None]
+
+
+def forward(
+    shank: ArrayLike,
+    thigh: ArrayLike,
+    geometry: Geometry,
+    *,
+    per_block: BlockHook | None = None,
+) -> ActuatorState:
     """Segment angles (rad) → positions, actuator coordinates and singularity margin.
 
-    Arrays of at least PARALLEL_MIN_STEPS steps are split into blocks evaluated on all cores
-    (same numbers as one piece: every step is independent of the others).
+    Long 1-D arrays are split into cache-sized blocks evaluated on all cores (device.blocks;
+    the same numbers as in one piece, every step being independent of the others).
+    per_block(state, part) runs right after each block of a 1-D trajectory, on the thread that
+    computed it, for work that should read the block while it is still in cache (the pulse
+    schedule); it may only write outputs of its own steps.
     """
     aa, ak = np.broadcast_arrays(_f(shank), _f(thigh))
-    if aa.ndim != 1 or aa.size < PARALLEL_MIN_STEPS:
-        return _forward_block(aa, ak, geometry)
-    n = aa.size
-    out = {f.name: np.empty(n, dtype=np.float64) for f in fields(ActuatorState)}
+    out = _empty_state(aa.shape)
+    if aa.ndim != 1:
+        _forward_into(aa, ak, geometry, out, ...)
+        return out
 
-    def run(start: int) -> None:
-        stop = min(start + BLOCK_STEPS, n)
-        part = _forward_block(aa[start:stop], ak[start:stop], geometry)
-        for name, arr in out.items():
-            arr[start:stop] = getattr(part, name)
+    def block(part: slice) -> None:
+        _forward_into(aa, ak, geometry, out, part)
+        if per_block is not None:
+            per_block(out, part)
 
-    with ThreadPoolExecutor(max_workers=min(os.cpu_count() or 1, 8)) as pool:
-        list(pool.map(run, range(0, n, BLOCK_STEPS)))
-    return ActuatorState(**out)
+    run_in_blocks(aa.size, block)
+    return out
+
+
+def _empty_state(shape: tuple[int, ...]) -> ActuatorState:
+    """Uninitialised output arrays: rows of one allocation (one mapping for long trajectories)."""
+    names = [f.name for f in fields(ActuatorState)]
+    rows = np.empty((len(names), *shape))
+    # rows[i, ...] is a view even for a single posture (a 0-d array, where rows[i] is a copy).
+    return ActuatorState(**{name: rows[i, ...] for i, name in enumerate(names)})
 
 
 def _forward_block(aa: FloatArray, ak: FloatArray, geometry: Geometry) -> ActuatorState:
-    """The forward map on one block of steps (or any broadcast shape).
+    """The forward map in one piece, on one thread (any broadcast shape)."""
+    aa, ak = np.broadcast_arrays(_f(aa), _f(ak))
+    out = _empty_state(aa.shape)
+    _forward_into(aa, ak, geometry, out, ...)
+    return out
 
-    Written for speed over long trajectories: four trigonometric evaluations per step (the
-    link-C direction comes from the thigh's by the angle-addition formula) and the closed chord
-    form of L_S; the results equal the equations of docs/kinematics.md to rounding.
+
+def _forward_into(
+    shank: FloatArray,
+    thigh: FloatArray,
+    geometry: Geometry,
+    out: ActuatorState,
+    part: slice | EllipsisType,
+) -> None:
+    """The forward map of steps `part`, written straight into the arrays of `out`.
+
+    Written for speed over long trajectories, as in-place numpy passes over one cache-sized
+    block with three scratch arrays: cos and sin of each segment angle from one half-angle
+    tangent (cos x = 2/(1 + t²) − 1, sin x = t (1 + cos x)), the link-C direction from the
+    thigh's by angle addition, cos/sin α_i as (ΔX, ΔY)/L_M, so L_S = |T − R| needs no further
+    trigonometry. The results equal the equations of docs/kinematics.md to rounding.
     """
     g = geometry
-    cos_a, sin_a = cos_sin(aa)
-    cos_k, sin_k = cos_sin(ak)
-    knee_x = g.ankle_x_m + g.shank_link_m * cos_a
-    knee_y = g.ankle_y_m + g.shank_link_m * sin_a
-    hip_x = knee_x + g.thigh_length_m * cos_k
-    hip_y = knee_y + g.thigh_length_m * sin_k
+    aa, ak = shank[part], thigh[part]
+    knee_x, knee_y = out.knee_x[part], out.knee_y[part]
+    hip_x, hip_y = out.hip_x[part], out.hip_y[part]
+    slider_x, slider_y = out.slider_x[part], out.slider_y[part]
+    main_length, main_angle = out.main_length[part], out.main_angle[part]
+    t, w, c = np.empty(aa.shape), np.empty(aa.shape), np.empty(aa.shape)
+    # Shank: D(1 + cos α_a) = 2D/(1 + t²) and D sin α_a = t · D(1 + cos α_a).
+    np.multiply(aa, 0.5, out=t)
+    np.tan(t, out=t)
+    np.multiply(t, t, out=w)
+    np.add(w, 1.0, out=w)
+    np.divide(2.0 * g.shank_link_m, w, out=w)
+    np.add(w, g.ankle_x_m - g.shank_link_m, out=knee_x)
+    np.multiply(w, t, out=w)
+    np.add(w, g.ankle_y_m, out=knee_y)
+    # Thigh: c = cos α_k, w = sin α_k.
+    np.multiply(ak, 0.5, out=t)
+    np.tan(t, out=t)
+    np.multiply(t, t, out=w)
+    np.add(w, 1.0, out=w)
+    np.divide(2.0, w, out=w)
+    np.subtract(w, 1.0, out=c)
+    np.multiply(w, t, out=w)
+    np.multiply(c, g.thigh_length_m, out=hip_x)
+    np.add(hip_x, knee_x, out=hip_x)
+    np.multiply(w, g.thigh_length_m, out=hip_y)
+    np.add(hip_y, knee_y, out=hip_y)
     # (C cos(α_k + θ), C sin(α_k + θ)) = (C_x cos α_k − C_y sin α_k, C_x sin α_k + C_y cos α_k)
     cx, cy = g.slider_along_thigh_m, g.slider_below_thigh_m
-    slider_x = knee_x + (cx * cos_k - cy * sin_k)
-    slider_y = knee_y + (cx * sin_k + cy * cos_k)
-    dx = slider_x - g.pivot_x_m
-    dy = slider_y - g.pivot_y_m
-    main_length = np.sqrt(dx * dx + dy * dy)
-    main_angle = np.arctan2(dy, dx)
-    sub_length = sub_length_from_angle(main_angle, g)
-    return ActuatorState(
-        knee_x=knee_x,
-        knee_y=knee_y,
-        hip_x=hip_x,
-        hip_y=hip_y,
-        slider_x=slider_x,
-        slider_y=slider_y,
-        main_length=main_length,
-        main_angle=main_angle,
-        sub_length=sub_length,
-        singularity_margin=singularity_margin(aa, ak, g),
-    )
+    np.multiply(c, cx, out=slider_x)
+    np.multiply(w, cy, out=t)
+    np.subtract(slider_x, t, out=slider_x)
+    np.add(slider_x, knee_x, out=slider_x)
+    np.multiply(w, cx, out=slider_y)
+    np.multiply(c, cy, out=t)
+    np.add(slider_y, t, out=slider_y)
+    np.add(slider_y, knee_y, out=slider_y)
+    # Main actuator: (ΔX, ΔY) = slider − P into (c, w); L_M = |(ΔX, ΔY)|, α_i = atan2(ΔY, ΔX).
+    dx, dy = c, w
+    np.subtract(slider_x, g.pivot_x_m, out=dx)
+    np.subtract(slider_y, g.pivot_y_m, out=dy)
+    np.arctan2(dy, dx, out=main_angle)
+    np.multiply(dx, dx, out=t)
+    np.multiply(dy, dy, out=main_length)
+    np.add(main_length, t, out=main_length)
+    np.sqrt(main_length, out=main_length)
+    # Sub actuator: T − R = (L_L cos α_i − L_Lx, L_Ly − L_L sin α_i), cos/sin α_i = (ΔX, ΔY)/L_M.
+    np.divide(g.arm_length_m, main_length, out=t)
+    np.multiply(dx, t, out=dx)
+    np.subtract(dx, g.arm_x_m, out=dx)
+    np.multiply(dy, t, out=dy)
+    np.subtract(g.arm_y_m, dy, out=dy)
+    sub_length = out.sub_length[part]
+    np.multiply(dx, dx, out=dx)
+    np.multiply(dy, dy, out=sub_length)
+    np.add(sub_length, dx, out=sub_length)
+    np.sqrt(sub_length, out=sub_length)
+    _margin_into(aa, ak, g, out.singularity_margin[part], (t, w))
+
+
+def _margin_into(
+    shank: FloatArray,
+    thigh: FloatArray,
+    geometry: Geometry,
+    out: FloatArray,
+    scratch: tuple[FloatArray, FloatArray],
+) -> None:
+    """singularity_margin written into `out`, in ten in-place passes.
+
+    With x = α_k − α_a + θ wrapped into [−π, π] (β = π − x modulo 2π), the margin
+    copysign(min(|β|, π − |β|), β) equals copysign(min(|x|, π − |x|), x): the wrap needs one
+    rint instead of a floor-modulo and a reflection.
+    """
+    size, rest = scratch
+    np.subtract(thigh, shank, out=out)
+    np.add(out, geometry.offset_rad, out=out)
+    np.multiply(out, 1.0 / _TWO_PI, out=size)
+    np.rint(size, out=size)
+    np.multiply(size, _TWO_PI, out=size)
+    np.subtract(out, size, out=out)  # x ∈ [−π, π]
+    np.abs(out, out=size)
+    np.subtract(np.pi, size, out=rest)
+    np.minimum(size, rest, out=size)
+    np.copysign(size, out, out=out)
 
 
 def sub_length_from_angle(main_angle: ArrayLike, geometry: Geometry) -> FloatArray:

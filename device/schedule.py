@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from device.blocks import run_in_blocks
 from device.geometry import Geometry
 from device.kinematics import ActuatorState, forward
 from device.limits import ActuatorLimits
@@ -92,16 +93,95 @@ class PulseSchedule:
 
 def pulses_from_lengths(lengths_m: FloatArray, pulse_m: float) -> tuple[int, IntArray]:
     """Start count and per-step pulses from the rounded cumulative position."""
-    counts = np.rint(lengths_m / pulse_m).astype(np.int64)
-    return int(counts[0]), np.diff(counts)
+    lengths = np.asarray(lengths_m, dtype=np.float64)
+    pulses = _BlockPulses(lengths.size, 1, pulse_m)
+    run_in_blocks(lengths.size, lambda part: pulses.block((lengths,), part))
+    ((start, steps),) = pulses.finish((lengths,))
+    return start, steps
+
+
+class _BlockPulses:
+    """Pulses of several axes, block by block, as the targets of each block become known.
+
+    n_k = round(L_{k+1}/δ) − round(L_k/δ): a block makes the pulses of the steps inside it; the
+    steps that cross from one block into the next are made at the end, once both sides exist.
+    Counts are exact in float64 (|L/δ| < 2⁵³); the differences are cast to int64 as written.
+    """
+
+    def __init__(self, boundaries: int, axes: int, pulse_m: float) -> None:
+        self.pulse_m = pulse_m
+        self.pulses = [np.empty(max(boundaries - 1, 0), dtype=np.int64) for _ in range(axes)]
+        self.starts: list[int] = []
+
+    def block(self, axes: tuple[FloatArray, ...], part: slice) -> None:
+        """Pulses of the steps inside block `part` (list.append is atomic across threads)."""
+        self.starts.append(part.start)
+        counts = np.empty(part.stop - part.start)
+        for lengths, pulses in zip(axes, self.pulses, strict=True):
+            np.divide(lengths[part], self.pulse_m, out=counts)
+            np.rint(counts, out=counts)
+            inner = pulses[part.start : part.stop - 1]
+            np.subtract(counts[1:], counts[:-1], out=inner, casting="unsafe")
+
+    def finish(self, axes: tuple[FloatArray, ...]) -> list[tuple[int, IntArray]]:
+        """Fill in the steps between blocks; (start count, pulses) of each axis."""
+        joins = np.asarray(sorted(s for s in self.starts if s > 0), dtype=np.int64)
+        result = []
+        for lengths, pulses in zip(axes, self.pulses, strict=True):
+            if joins.size:
+                after = np.rint(lengths[joins] / self.pulse_m)
+                before = np.rint(lengths[joins - 1] / self.pulse_m)
+                pulses[joins - 1] = after - before
+            result.append((int(np.rint(lengths[0] / self.pulse_m)), pulses))
+        return result
 
 
 def schedule_from_state(
     time_s: FloatArray, state: ActuatorState, limits: ActuatorLimits, speed: int
 ) -> PulseSchedule:
     """Pulse schedule from targets already sampled at the step boundaries."""
-    main_start, main_pulses = pulses_from_lengths(state.main_length, limits.pulse_m)
-    sub_start, sub_pulses = pulses_from_lengths(state.sub_length, limits.pulse_m)
+    axes = (state.main_length, state.sub_length)
+    pulses = _BlockPulses(axes[0].size, len(axes), limits.pulse_m)
+    run_in_blocks(axes[0].size, lambda part: pulses.block(axes, part))
+    return _schedule(time_s, state, limits, speed, pulses.finish(axes))
+
+
+def schedule_from_angles(
+    time_s: FloatArray,
+    shank: FloatArray,
+    thigh: FloatArray,
+    geometry: Geometry,
+    limits: ActuatorLimits,
+    speed: int,
+) -> PulseSchedule:
+    """Targets and pulses from segment angles (rad) at the step boundaries, in one pass.
+
+    Each block's pulses are made right after its forward map, while its lengths are in cache;
+    the result equals schedule_from_state(time_s, forward(shank, thigh, geometry), …).
+    """
+    shape = np.broadcast_shapes(np.shape(shank), np.shape(thigh))
+    if len(shape) != 1:
+        return schedule_from_state(time_s, forward(shank, thigh, geometry), limits, speed)
+    pulses = _BlockPulses(shape[0], 2, limits.pulse_m)
+
+    def per_block(state: ActuatorState, part: slice) -> None:
+        pulses.block((state.main_length, state.sub_length), part)
+
+    state = forward(shank, thigh, geometry, per_block=per_block)
+    return _schedule(
+        time_s, state, limits, speed, pulses.finish((state.main_length, state.sub_length))
+    )
+
+
+def _schedule(
+    time_s: FloatArray,
+    state: ActuatorState,
+    limits: ActuatorLimits,
+    speed: int,
+    axes: list[tuple[int, IntArray]],
+) -> PulseSchedule:
+    """The PulseSchedule record from its targets and the (start, pulses) of main and sub."""
+    (main_start, main_pulses), (sub_start, sub_pulses) = axes
     return PulseSchedule(
         speed=speed,
         period_s=limits.control_period_s,
@@ -138,5 +218,4 @@ def build_schedule(
     time_s = np.arange(steps + 1, dtype=np.float64) * period
     traj_times = trajectory.time_s[0] + np.minimum(time_s / stretch, trajectory.duration_s)
     shank, thigh = trajectory.sample(traj_times)
-    state = forward(shank, thigh, geometry)
-    return schedule_from_state(time_s, state, limits, speed)
+    return schedule_from_angles(time_s, shank, thigh, geometry, limits, speed)
