@@ -1,30 +1,70 @@
 """The `riseguard` command: the management tool's CLI (typer). Each command group is a module.
 
-Modules register their commands on the one app through `register(app)`; with no arguments the
-program runs the main job.
+Modules register their commands on an app through `register(app)`; a command's module is
+imported only when that command runs (or help lists it), so `riseguard plan` does not pay for
+SQLAlchemy, SciPy or Textual. With no arguments the program runs the main job.
 """
 
 from __future__ import annotations
 
-import typer
+import importlib
+from typing import TYPE_CHECKING
 
-from safetycase.cli import plan, tui
+import typer
+from typer.core import TyperGroup
+
+from safetycase.cli import tui
+
+if TYPE_CHECKING:  # typer ships its own click; only the annotations name it
+    from typer._click.core import Command, Context
+
+# Command name → the module that registers it, in the order `riseguard --help` lists them.
+COMMAND_MODULES: dict[str, str] = {
+    "plan": "safetycase.cli.plan",
+    "init": "safetycase.cli.register",
+    "tui": "safetycase.cli.tui",
+    "eligibility": "safetycase.cli.analysis",
+    "evaluate": "safetycase.cli.analysis",
+    "hazards": "safetycase.cli.register",
+    "users": "safetycase.cli.register",
+    "audit": "safetycase.cli.register",
+    "evidence": "safetycase.cli.evidence",
+    "case": "safetycase.cli.case",
+    "export": "safetycase.cli.export",
+}
+
+
+_GROUPS: dict[str, TyperGroup] = {}  # module → its commands, built once
+
+
+class LazyCommands(TyperGroup):
+    """The top-level group: each command is built from its module the first time it is asked."""
+
+    def list_commands(self, ctx: Context) -> list[str]:
+        return list(COMMAND_MODULES)
+
+    def get_command(self, ctx: Context, cmd_name: str) -> Command | None:
+        module = COMMAND_MODULES.get(cmd_name)
+        if module is None:
+            return None
+        group = _GROUPS.get(module)
+        if group is None:
+            sub = typer.Typer()
+            importlib.import_module(module).register(sub)
+            sub.callback()(lambda: None)  # always a group, even for a one-command module
+            group = typer.main.get_group(sub)
+            _GROUPS[module] = group
+        return group.commands.get(cmd_name)
+
 
 app = typer.Typer(
     name="riseguard",
     help="Safety and risk-assessment management for the sit-to-stand assistance robot.",
+    cls=LazyCommands,
     no_args_is_help=False,
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-
-plan.register(app)
-__import__("safetycase.cli.register", fromlist=["register"]).register(app)
-tui.register(app)
-__import__("safetycase.cli.analysis", fromlist=["register"]).register(app)
-__import__("safetycase.cli.evidence", fromlist=["register"]).register(app)
-__import__("safetycase.cli.case", fromlist=["register"]).register(app)
-__import__("safetycase.cli.export", fromlist=["register"]).register(app)
 
 
 @app.callback(invoke_without_command=True)
