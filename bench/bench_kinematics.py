@@ -33,7 +33,7 @@ from device.schedule import PulseSchedule, schedule_from_angles
 
 STEPS = 1_000_000
 LIBRARY_SAMPLE = 5_000
-ROUNDS = 3
+ROUNDS = 5
 REQUIRED_RATIO = 50.0
 
 
@@ -59,12 +59,17 @@ LoopResult = tuple[dict[str, list[float]], list[int], list[int]]
 
 
 def plain_loop(
-    shank: list[float], thigh: list[float], g: Geometry, lim: ActuatorLimits
+    shank: list[float],
+    thigh: list[float],
+    g: Geometry,
+    lim: ActuatorLimits,
+    keep_state: bool = True,
 ) -> LoopResult:
     """The same maths one step at a time with the math module (what a naive port would do).
 
-    It keeps what the vectorised path returns: every quantity of the forward map at every step
-    (the ActuatorState, as lists) and the pulses of each step.
+    With keep_state it keeps what the vectorised path returns: every quantity of the forward
+    map at every step (the ActuatorState, as lists) and the pulses of each step. Without, it
+    keeps only the pulses and the margins (the positions, lengths and angles are dropped).
     """
     xa, ya, d, lt, c, off = (
         g.ankle_x_m,
@@ -96,17 +101,17 @@ def plain_loop(
         ai = math.atan2(dy, dx)
         ls = math.hypot(ll * math.cos(ai) - lx, -ll * math.sin(ai) + ly)
         beta = math.pi - (math.pi - (aa + math.pi - ak - off)) % (2 * math.pi)
-        margin = math.copysign(min(abs(beta), math.pi - abs(beta)), beta)
-        knee_x.append(kx)
-        knee_y.append(ky)
-        hip_x.append(hx)
-        hip_y.append(hy)
-        slider_x.append(sx)
-        slider_y.append(sy)
-        main_length.append(lm)
-        main_angle.append(ai)
-        sub_length.append(ls)
-        margins.append(margin)
+        margins.append(math.copysign(min(abs(beta), math.pi - abs(beta)), beta))
+        if keep_state:
+            knee_x.append(kx)
+            knee_y.append(ky)
+            hip_x.append(hx)
+            hip_y.append(hy)
+            slider_x.append(sx)
+            slider_y.append(sy)
+            main_length.append(lm)
+            main_angle.append(ai)
+            sub_length.append(ls)
         main_count = round(lm / delta)
         sub_count = round(ls / delta)
         if prev_main is not None and prev_sub is not None:
@@ -114,47 +119,6 @@ def plain_loop(
             sub_pulses.append(sub_count - prev_sub)
         prev_main, prev_sub = main_count, sub_count
     return out, main_pulses, sub_pulses
-
-
-def pulses_only_loop(
-    shank: list[float], thigh: list[float], g: Geometry, lim: ActuatorLimits
-) -> tuple[list[int], list[int], list[float]]:
-    """The same maths, keeping only the pulses and the margins (less than the vectorised path
-    returns: the positions, lengths and angles of each step are computed and dropped)."""
-    xa, ya, d, lt, c, off = (
-        g.ankle_x_m,
-        g.ankle_y_m,
-        g.shank_link_m,
-        g.thigh_length_m,
-        g.link_c_m,
-        g.offset_rad,
-    )
-    xp, yp, ll, lx, ly = g.pivot_x_m, g.pivot_y_m, g.arm_length_m, g.arm_x_m, g.arm_y_m
-    delta = lim.pulse_m
-    main_pulses: list[int] = []
-    sub_pulses: list[int] = []
-    margins: list[float] = []
-    prev_main = prev_sub = None
-    for aa, ak in zip(shank, thigh, strict=True):
-        kx = xa + d * math.cos(aa)
-        ky = ya + d * math.sin(aa)
-        _hx = kx + lt * math.cos(ak)
-        _hy = ky + lt * math.sin(ak)
-        sx = kx + c * math.cos(ak + off)
-        sy = ky + c * math.sin(ak + off)
-        dx, dy = sx - xp, sy - yp
-        lm = math.hypot(dx, dy)
-        ai = math.atan2(dy, dx)
-        ls = math.hypot(ll * math.cos(ai) - lx, -ll * math.sin(ai) + ly)
-        beta = math.pi - (math.pi - (aa + math.pi - ak - off)) % (2 * math.pi)
-        margins.append(math.copysign(min(abs(beta), math.pi - abs(beta)), beta))
-        main_count = round(lm / delta)
-        sub_count = round(ls / delta)
-        if prev_main is not None and prev_sub is not None:
-            main_pulses.append(main_count - prev_main)
-            sub_pulses.append(sub_count - prev_sub)
-        prev_main, prev_sub = main_count, sub_count
-    return main_pulses, sub_pulses, margins
 
 
 def library_loop(
@@ -210,7 +174,9 @@ def main() -> None:
         vec_s = min(vec_s, _timed(lambda: vectorised(shank, thigh, g, lim)))
         loop_s = min(loop_s, _timed(lambda: plain_loop(shank_list, thigh_list, g, lim)))
         vec_s = min(vec_s, _timed(lambda: vectorised(shank, thigh, g, lim)))
-        light_s = min(light_s, _timed(lambda: pulses_only_loop(shank_list, thigh_list, g, lim)))
+        light_s = min(
+            light_s, _timed(lambda: plain_loop(shank_list, thigh_list, g, lim, keep_state=False))
+        )
     sched = vectorised(shank, thigh, g, lim)
     loop_out, main_p, sub_p = plain_loop(shank_list, thigh_list, g, lim)
     same = main_p == sched.main_pulses.tolist() and sub_p == sched.sub_pulses.tolist()
