@@ -114,6 +114,8 @@ def forward(
     aa, ak = np.broadcast_arrays(_f(shank), _f(thigh))
     out = _empty_state(aa.shape)
     if aa.ndim != 1:
+        if per_block is not None:
+            raise ValueError(f"per_block needs a 1-D trajectory, not shape {aa.shape}")
         _forward_into(aa, ak, geometry, out, ...)
         return out
 

@@ -122,3 +122,8 @@ def test_scalars_and_short_arrays_still_broadcast() -> None:
     single = kinematics.forward(np.pi / 2, np.pi, g)
     assert np.ndim(single.main_length) == 0
     assert float(single.main_length) == pytest.approx(0.1610, abs=5e-5)
+
+
+def test_a_block_hook_needs_a_trajectory() -> None:
+    with pytest.raises(ValueError, match="1-D trajectory"):
+        kinematics.forward(np.pi / 2, np.pi, Geometry(), per_block=lambda state, part: None)
