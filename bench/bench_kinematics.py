@@ -153,12 +153,6 @@ def plan_process_time(extra: list[str], repeat: int = 5) -> float:
         return _best(run, repeat)
 
 
-def _timed(fn: Callable[[], object]) -> float:
-    start = time.perf_counter()
-    fn()
-    return time.perf_counter() - start
-
-
 def main() -> None:
     """Measure and print the table."""
     g, lim = Geometry(), ActuatorLimits()
@@ -171,11 +165,11 @@ def main() -> None:
     # Alternating rounds: vectorised, full loop, vectorised, pulses-only loop (best of each).
     vec_s = loop_s = light_s = math.inf
     for _ in range(ROUNDS):
-        vec_s = min(vec_s, _timed(lambda: vectorised(shank, thigh, g, lim)))
-        loop_s = min(loop_s, _timed(lambda: plain_loop(shank_list, thigh_list, g, lim)))
-        vec_s = min(vec_s, _timed(lambda: vectorised(shank, thigh, g, lim)))
+        vec_s = min(vec_s, _best(lambda: vectorised(shank, thigh, g, lim), 1))
+        loop_s = min(loop_s, _best(lambda: plain_loop(shank_list, thigh_list, g, lim), 1))
+        vec_s = min(vec_s, _best(lambda: vectorised(shank, thigh, g, lim), 1))
         light_s = min(
-            light_s, _timed(lambda: plain_loop(shank_list, thigh_list, g, lim, keep_state=False))
+            light_s, _best(lambda: plain_loop(shank_list, thigh_list, g, lim, keep_state=False), 1)
         )
     sched = vectorised(shank, thigh, g, lim)
     loop_out, main_p, sub_p = plain_loop(shank_list, thigh_list, g, lim)
