@@ -23,6 +23,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 
 from hazards.errors import InvalidSheet
 from hazards.hazard import (
+    HAZARD_ID_PATTERN,
     Control,
     Hazard,
     HazardCategory,
@@ -38,15 +39,8 @@ from hazards.rules import status_of
 
 FORMAT = "riseguard-register/1"
 SHEET = "register"
-RECORD_COLUMNS = (
-    "status",
-    "revision",
-    "created_by",
-    "created_at",
-    "updated_by",
-    "updated_at",
-    "signatures",
-)
+AUTHOR_COLUMNS = ("created_by", "created_at", "updated_by", "updated_at")
+RECORD_COLUMNS = ("status", "revision", *AUTHOR_COLUMNS, "signatures")
 XLSX_EPOCH = "2000-01-01T00:00:00Z"
 
 
@@ -74,36 +68,18 @@ def columns(method: RiskMethod) -> list[str]:
 
 
 REQUIRED = ("id", "title", "hazard")
+_CATEGORIES = tuple(c.value for c in HazardCategory)
+_PHASES = tuple(p.value for p in LifecyclePhase)
+_PERSONS = tuple(p.value for p in Person)
 
 
 def _compact(data: Any) -> str:
     return json.dumps(data, ensure_ascii=False, separators=(",", ":"))
 
 
-def _controls_data(controls: Iterable[Control]) -> list[dict[str, Any]]:
-    return [
-        {
-            "step": c.step.value,
-            "description": c.description,
-            "safety_function": c.safety_function,
-            "verification": c.verification,
-        }
-        for c in controls
-    ]
-
-
-def _signatures_data(signatures: Iterable[Signature]) -> list[dict[str, Any]]:
-    return [
-        {
-            "signer": s.signer,
-            "at": s.at,
-            "meaning": s.meaning,
-            "revision": s.revision,
-            "digest": s.digest,
-            "comment": s.comment,
-        }
-        for s in signatures
-    ]
+def _dumped(models: Iterable[BaseModel]) -> list[dict[str, Any]]:
+    """Controls or signatures as JSON data, keys in field order (as the sheets write them)."""
+    return [m.model_dump(mode="json") for m in models]
 
 
 def _flat(hazard: Hazard, method: RiskMethod) -> dict[str, Any]:
@@ -122,7 +98,7 @@ def _flat(hazard: Hazard, method: RiskMethod) -> dict[str, Any]:
         cells[scale.column] = hazard.initial.scores[scale.key]
     cells["initial_risk"] = assessment.initial.risk
     cells["initial_band"] = assessment.initial.band
-    cells["controls"] = _compact(_controls_data(hazard.controls))
+    cells["controls"] = _compact(_dumped(hazard.controls))
     for scale in method.scales:
         cells[f"residual_{scale.column}"] = (
             hazard.residual.scores[scale.key] if hazard.residual else ""
@@ -136,7 +112,7 @@ def _flat(hazard: Hazard, method: RiskMethod) -> dict[str, Any]:
     cells["created_at"] = hazard.created_at
     cells["updated_by"] = hazard.updated_by
     cells["updated_at"] = hazard.updated_at
-    cells["signatures"] = _compact(_signatures_data(hazard.signatures))
+    cells["signatures"] = _compact(_dumped(hazard.signatures))
     return cells
 
 
@@ -162,7 +138,7 @@ def _entry(hazard: Hazard, method: RiskMethod) -> dict[str, Any]:
         "initial": estimate(
             hazard.initial.scores, assessment.initial.risk, assessment.initial.band
         ),
-        "controls": _controls_data(hazard.controls),
+        "controls": _dumped(hazard.controls),
         "residual": estimate(
             hazard.residual.scores, assessment.residual.risk, assessment.residual.band
         )
@@ -175,7 +151,7 @@ def _entry(hazard: Hazard, method: RiskMethod) -> dict[str, Any]:
         "created_at": hazard.created_at,
         "updated_by": hazard.updated_by,
         "updated_at": hazard.updated_at,
-        "signatures": _signatures_data(hazard.signatures),
+        "signatures": _dumped(hazard.signatures),
     }
 
 
@@ -311,14 +287,20 @@ def _json_list(value: Any) -> list[Any]:
 
 def _parse(cells: Mapping[str, Any], method: RiskMethod, where: Where) -> SheetRow | str | None:
     """Validate one row; returns the row, or problems joined by newlines, or None if blank."""
-    if all(_text(v).strip() == "" for v in cells.values() if not isinstance(v, list)) and not any(
-        isinstance(v, list) and v for v in cells.values()
-    ):
+    if not any(v if isinstance(v, list) else _text(v).strip() for v in cells.values()):
         return None
     problems: list[str] = []
 
     def bad(column: str, expected: str, value: Any) -> None:
         problems.append(f"{where(column)}: expected {expected}, got {_text(value)!r}")
+
+    def choice(column: str, values: tuple[str, ...]) -> str:
+        """The cell if it is one of `values`, else "" (a value outside them is reported)."""
+        value = _text(cells.get(column)).strip()
+        if value and value not in values:
+            bad(column, f"one of {', '.join(values)}", value)
+            return ""
+        return value
 
     for column in REQUIRED:
         if not _text(cells.get(column)).strip():
@@ -330,14 +312,10 @@ def _parse(cells: Mapping[str, Any], method: RiskMethod, where: Where) -> SheetR
         "harm": _text(cells.get("harm")),
         "rationale": _text(cells.get("rationale")),
     }
-    if data["id"] and not re.fullmatch(r"[A-Z][A-Z0-9]*-[0-9]{3,}", data["id"]):
+    if data["id"] and not re.fullmatch(HAZARD_ID_PATTERN, data["id"]):
         bad("id", "an id like HZ-001 (capitals, a dash, three or more digits)", data["id"])
-    category = _text(cells.get("hazard")).strip()
-    if category:
-        if category in {c.value for c in HazardCategory}:
-            data["category"] = category
-        else:
-            bad("hazard", f"one of {', '.join(c.value for c in HazardCategory)}", category)
+    if category := choice("hazard", _CATEGORIES):
+        data["category"] = category
     persons_raw = cells.get("persons")
     persons = (
         [str(p) for p in persons_raw]
@@ -345,17 +323,12 @@ def _parse(cells: Mapping[str, Any], method: RiskMethod, where: Where) -> SheetR
         else [p.strip() for p in _text(persons_raw).split(";") if p.strip()]
     )
     if persons:
-        unknown = [p for p in persons if p not in {x.value for x in Person}]
-        if unknown:
-            bad("persons", f"'; '-separated {', '.join(p.value for p in Person)}", persons_raw)
+        if any(p not in _PERSONS for p in persons):
+            bad("persons", f"'; '-separated {', '.join(_PERSONS)}", persons_raw)
         else:
             data["persons"] = persons
-    phase = _text(cells.get("phase")).strip()
-    if phase:
-        if phase in {p.value for p in LifecyclePhase}:
-            data["phase"] = phase
-        else:
-            bad("phase", f"one of {', '.join(p.value for p in LifecyclePhase)}", phase)
+    if phase := choice("phase", _PHASES):
+        data["phase"] = phase
 
     def estimate(prefix: str) -> dict[str, int] | None:
         scores: dict[str, int] = {}
@@ -423,11 +396,7 @@ def _parse(cells: Mapping[str, Any], method: RiskMethod, where: Where) -> SheetR
     except ValueError:
         bad("revision", "a revision number ≥ 1 or blank", cells.get("revision"))
     record = None
-    record_given = any(
-        (_json_list(cells.get(c)) if c == "signatures" else _text(cells.get(c)).strip())
-        for c in RECORD_COLUMNS
-        if c not in ("revision", "status", "signatures")
-    )
+    record_given = any(_text(cells.get(c)).strip() for c in AUTHOR_COLUMNS)
     if draft is not None and revision is not None and record_given and not problems:
         record = _record(draft, revision, cells, bad)
     if problems:
@@ -445,7 +414,7 @@ def _record(
     except (ValueError, ValidationError, TypeError):
         bad("signatures", "a JSON list of signatures", cells.get("signatures"))
         return None
-    for column in ("created_by", "created_at", "updated_by", "updated_at"):
+    for column in AUTHOR_COLUMNS:
         if not _text(cells.get(column)).strip():
             bad(column, "a value (the record being restored)", cells.get(column))
             return None
@@ -513,7 +482,7 @@ def read_sheet(path: Path, method: RiskMethod) -> tuple[list[SheetRow], list[str
     if not path.is_file():
         return [], [f"{name}: no such file"]
     suffix = path.suffix.lower()
-    known = set(columns(method))
+    expected = columns(method)
     raw: list[tuple[Where, dict[str, Any]]] = []
     problems: list[str] = []
     if suffix in (".csv", ".xlsx"):
@@ -535,10 +504,10 @@ def read_sheet(path: Path, method: RiskMethod) -> tuple[list[SheetRow], list[str
             return [], [f"{name}: row 1: expected a header row with {', '.join(REQUIRED)}"]
         header = [_text(h).strip() for h in table[0]]
         for index, column in enumerate(header, start=1):
-            if column and column not in known:
+            if column and column not in expected:
                 problems.append(
                     f"{name}: row 1, column {index}: unknown column {column!r} "
-                    f"(expected some of: {', '.join(columns(method))})"
+                    f"(expected some of: {', '.join(expected)})"
                 )
         missing = [c for c in (*REQUIRED, *method.columns) if c not in header]
         if missing:
