@@ -92,6 +92,21 @@ class ImportResult(BaseModel):
     unchanged: tuple[str, ...] = ()
 
 
+def _first_revision(draft: HazardDraft, author: str, now: str) -> Hazard:
+    """A new hazard record: revision 1, open, created and last changed by `author` at `now`."""
+    return Hazard.model_validate(
+        {
+            **draft.model_dump(),
+            "revision": 1,
+            "status": HazardStatus.OPEN,
+            "created_by": author,
+            "created_at": now,
+            "updated_by": author,
+            "updated_at": now,
+        }
+    )
+
+
 def _diff(before: Mapping[str, Any], after: Mapping[str, Any]) -> tuple[dict[str, Any], ...]:
     """The top-level fields that differ, as (before, after) dictionaries."""
     keys = sorted(set(before) | set(after))
@@ -320,17 +335,7 @@ class RegisterService:
             if repo.hazard(draft.id) is not None:
                 raise AlreadyExists(f"{draft.id} exists already: edit it, or choose another id")
             now = utc_now()
-            hazard = Hazard.model_validate(
-                {
-                    **draft.model_dump(),
-                    "revision": 1,
-                    "status": HazardStatus.OPEN,
-                    "created_by": self.user,
-                    "created_at": now,
-                    "updated_by": self.user,
-                    "updated_at": now,
-                }
-            )
+            hazard = _first_revision(draft, self.user, now)
             repo.insert(hazard, self.method)
             repo.append(now, self.user, "add", hazard.id, 1, None, hazard.draft().model_dump())
             return hazard
@@ -408,7 +413,7 @@ class RegisterService:
         def work(repo: Repository) -> Hazard:
             old = self._current(repo, hazard_id, expected_revision)
             data = old.draft().model_dump()
-            data["controls"] = [*old.draft().model_dump()["controls"], control.model_dump()]
+            data["controls"] = [*data["controls"], control.model_dump()]
             return self._revise(repo, old, self._checked_draft(data), "edit")
 
         return self._checked(Action.EDIT, hazard_id, work)
@@ -503,17 +508,7 @@ class RegisterService:
                     restored.append(item.record.id)
                 elif item.current is None:
                     now = utc_now()
-                    hazard = Hazard.model_validate(
-                        {
-                            **item.draft.model_dump(),
-                            "revision": 1,
-                            "status": HazardStatus.OPEN,
-                            "created_by": self.user,
-                            "created_at": now,
-                            "updated_by": self.user,
-                            "updated_at": now,
-                        }
-                    )
+                    hazard = _first_revision(item.draft, self.user, now)
                     repo.insert(hazard, self.method)
                     repo.append(
                         now,
@@ -569,17 +564,7 @@ def _create(engine: Engine, user: str, empty: bool, method: RiskMethod | None) -
         repo.append(now, user, "user", f"user:{user}", None, None, {"role": Role.ADMIN.value})
         if not empty:
             for draft in example_hazards(chosen):
-                hazard = Hazard.model_validate(
-                    {
-                        **draft.model_dump(),
-                        "revision": 1,
-                        "status": HazardStatus.OPEN,
-                        "created_by": SEED_AUTHOR,
-                        "created_at": now,
-                        "updated_by": SEED_AUTHOR,
-                        "updated_at": now,
-                    }
-                )
+                hazard = _first_revision(draft, SEED_AUTHOR, now)
                 repo.insert(hazard, chosen)
                 repo.append(
                     now,
