@@ -11,7 +11,7 @@ from collections.abc import Iterable, Iterator
 from typing import Any, cast
 
 from pydantic import BaseModel, ConfigDict
-from sqlalchemy import delete, func, or_, select, update
+from sqlalchemy import ColumnElement, delete, func, or_, select, update
 from sqlalchemy.orm import Session
 
 from hazards.audit import AuditEvent, Row, chain_event
@@ -107,20 +107,22 @@ class Repository:
         row = self.session.get(HazardRow, hazard_id)
         if row is None:
             return None
-        sigs = self.session.execute(
-            select(SignatureRow)
-            .where(SignatureRow.hazard_id == hazard_id)
-            .order_by(SignatureRow.position)
-        ).scalars()
-        return _hazard(row, [_signature(s) for s in sigs])
+        sigs = self._signatures(SignatureRow.hazard_id == hazard_id)
+        return _hazard(row, sigs.get(hazard_id, []))
+
+    def _signatures(self, where: ColumnElement[bool] | None = None) -> dict[str, list[Signature]]:
+        """The signatures (all, or those `where` selects) by hazard id, in signing order."""
+        query = select(SignatureRow).order_by(SignatureRow.hazard_id, SignatureRow.position)
+        if where is not None:
+            query = query.where(where)
+        sigs: dict[str, list[Signature]] = {}
+        for s in self.session.execute(query).scalars():
+            sigs.setdefault(s.hazard_id, []).append(_signature(s))
+        return sigs
 
     def hazards(self) -> list[Hazard]:
         """Every hazard with its signatures, by id (for exports and the safety case)."""
-        sigs: dict[str, list[Signature]] = {}
-        for s in self.session.execute(
-            select(SignatureRow).order_by(SignatureRow.hazard_id, SignatureRow.position)
-        ).scalars():
-            sigs.setdefault(s.hazard_id, []).append(_signature(s))
+        sigs = self._signatures()
         query = select(
             HazardRow.content,
             HazardRow.revision,
@@ -143,13 +145,7 @@ class Repository:
         found: dict[str, Hazard] = {}
         for start in range(0, len(wanted), 500):
             batch = wanted[start : start + 500]
-            sigs: dict[str, list[Signature]] = {}
-            for s in self.session.execute(
-                select(SignatureRow)
-                .where(SignatureRow.hazard_id.in_(batch))
-                .order_by(SignatureRow.hazard_id, SignatureRow.position)
-            ).scalars():
-                sigs.setdefault(s.hazard_id, []).append(_signature(s))
+            sigs = self._signatures(SignatureRow.hazard_id.in_(batch))
             for row in self.session.execute(
                 select(HazardRow).where(HazardRow.id.in_(batch))
             ).scalars():
@@ -377,16 +373,7 @@ def _user(row: UserRow) -> User:
 
 
 def _signature(row: SignatureRow) -> Signature:
-    return Signature.model_validate(
-        {
-            "signer": row.signer,
-            "at": row.at,
-            "meaning": row.meaning,
-            "revision": row.revision,
-            "digest": row.digest,
-            "comment": row.comment,
-        }
-    )
+    return Signature.model_validate(row, from_attributes=True)
 
 
 def _hazard(row: HazardRow, signatures: list[Signature]) -> Hazard:
@@ -453,16 +440,4 @@ def _row(hazard: Hazard, method: RiskMethod) -> HazardRow:
 
 
 def _event(row: AuditRow) -> AuditEvent:
-    return AuditEvent(
-        seq=row.seq,
-        at=row.at,
-        actor=row.actor,
-        action=row.action,
-        entity=row.entity,
-        revision=row.revision,
-        before=row.before,
-        after=row.after,
-        note=row.note,
-        prev_hash=row.prev_hash,
-        hash=row.hash,
-    )
+    return AuditEvent.model_validate(row, from_attributes=True)
