@@ -88,18 +88,9 @@ def _compiled(formula: str) -> CodeType:
     return compile(ast.parse(formula, mode="eval"), "<risk formula>", "eval")
 
 
-def _evaluate(node: ast.AST, scores: Mapping[str, int]) -> int:
-    """Evaluate a checked formula tree (sums and products of scale keys and integers)."""
-    if isinstance(node, ast.Expression):
-        return _evaluate(node.body, scores)
-    if isinstance(node, ast.Constant) and isinstance(node.value, int):
-        return node.value
-    if isinstance(node, ast.Name):
-        return scores[node.id]
-    if isinstance(node, ast.BinOp):
-        left, right = _evaluate(node.left, scores), _evaluate(node.right, scores)
-        return left + right if isinstance(node.op, ast.Add) else left * right
-    raise MethodError(f"formula: unsupported element {type(node).__name__}")
+def _risk(formula: str, scores: Mapping[str, int]) -> int:
+    """R of a checked formula for one set of scores (no builtins: only the scale keys)."""
+    return int(eval(_compiled(formula), {"__builtins__": {}}, dict(scores)))
 
 
 class RiskMethod(BaseModel):
@@ -186,8 +177,7 @@ class RiskMethod(BaseModel):
         combos: list[dict[str, int]] = [{}]
         for scale in self.scales:
             combos = [{**c, scale.key: s} for c in combos for s in scale.scores]
-        tree = ast.parse(self.formula, mode="eval")
-        return [_evaluate(tree, c) for c in combos]
+        return [_risk(self.formula, c) for c in combos]
 
     def check(self, scores: Mapping[str, int], what: str = "estimate") -> None:
         """Refuse an estimate that lacks a scale, has an extra one, or uses an unknown score."""
@@ -206,7 +196,7 @@ class RiskMethod(BaseModel):
     def score(self, scores: Mapping[str, int], what: str = "estimate") -> Score:
         """R and its band for a complete estimate (checked against the scales first)."""
         self.check(scores, what)
-        risk = int(eval(_compiled(self.formula), {"__builtins__": {}}, dict(scores)))
+        risk = _risk(self.formula, scores)
         if self.matrix is not None:
             rows, cols = self.scales
             row = sorted(rows.scores, reverse=True).index(scores[rows.key])
