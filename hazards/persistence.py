@@ -7,6 +7,7 @@ concurrent appends never read the same previous hash and every committed change 
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -215,16 +216,22 @@ def _alembic_config(connection: Connection) -> Config:
     return config
 
 
+@functools.cache
+def _script_heads() -> frozenset[str]:
+    """The newest migration(s) of this package, read from its scripts once per process."""
+    from alembic.script import ScriptDirectory
+
+    return frozenset(ScriptDirectory(str(MIGRATIONS)).get_heads())
+
+
 def schema_is_current(engine: Engine) -> bool:
     """Whether the register's tables exist at the newest migration."""
     from alembic.runtime.migration import MigrationContext
-    from alembic.script import ScriptDirectory
 
     with engine.connect() as conn:
         context = MigrationContext.configure(conn, opts={"version_table": VERSION_TABLE})
         current = context.get_current_heads()
-    head = ScriptDirectory(str(MIGRATIONS)).get_heads()
-    return set(current) == set(head)
+    return set(current) == _script_heads()
 
 
 def migrate(engine: Engine) -> None:
