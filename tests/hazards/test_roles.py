@@ -43,6 +43,9 @@ def test_permission_matrix(team: Team, user: str, action: str) -> None:
     before = len(service.events())
     if action in EXPECTED[user]:
         ACTIONS[action](service)
+        events = service.events()
+        assert len(events) == before + 1
+        assert events[-1].actor == user and events[-1].action != "refused"
     else:
         with pytest.raises(PermissionDenied, match=f"{user} \\(\\w+\\) may not {action}"):
             ACTIONS[action](service)

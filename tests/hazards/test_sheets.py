@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-from collections.abc import Callable
 from pathlib import Path
 from typing import Literal
 
@@ -237,7 +236,7 @@ def test_editing_an_export_and_importing_it_makes_new_revisions(team: Team, tmp_
 
 
 def test_restoring_signed_records_needs_the_admin_role(
-    worked: RegisterService, tmp_path: Path, open_as: Callable[[str], RegisterService]
+    worked: RegisterService, tmp_path: Path
 ) -> None:
     path = tmp_path / "full.csv"
     path.write_bytes(worked.export("csv"))
