@@ -38,11 +38,13 @@ def _settings(path: Path | None) -> Any:
         _fail(str(exc))
 
 
-def _emit(obj: dict[str, Any], out: Path | None) -> None:
+def _emit(obj: dict[str, Any], out: Path | None, *, echo: bool = True) -> None:
+    """The object as indented JSON: written to `out` when given, printed when `echo`."""
     text = json.dumps(obj, indent=2, default=float)
     if out is not None:
         out.write_text(text + "\n", encoding="utf-8")
-    typer.echo(text)
+    if echo:
+        typer.echo(text)
 
 
 @app.command("version")
@@ -73,6 +75,7 @@ def run(
 ) -> None:
     """Run the control-tower daemon until SIGTERM (systemd Type=notify)."""
     from supervisor.daemon import BACKENDS, BackendError, run_daemon
+    from supervisor.journal import journal_url
 
     if backend not in BACKENDS:
         _fail(f"--backend {backend!r}: expected one of {', '.join(BACKENDS)}")
@@ -81,13 +84,11 @@ def run(
     if not 1.0 <= time_scale <= 50.0:
         _fail(f"--time-scale {time_scale}: expected a number from 1 to 50")
     settings = _settings(config)
-    if journal is not None and "://" not in journal:
-        journal = f"sqlite:///{journal}"
     try:
         run_daemon(
             backend,
             socket,
-            journal,
+            None if journal is None else journal_url(journal),
             settings=settings,
             seed=seed,
             seat_load_kg=seat_load_kg,
@@ -136,9 +137,9 @@ def simulate(
     scenario = Scenario(req, settings=settings)
     writer = None
     if journal is not None:
-        from supervisor.journal import Journal, JournalWriter
+        from supervisor.journal import Journal, JournalWriter, journal_url
 
-        url = journal if "://" in journal else f"sqlite:///{journal}"
+        url = journal_url(journal)
         writer = JournalWriter(Journal(url, config_hash=settings.config_hash(), backend="sim"))
         scenario.sup.journal = writer
     result = scenario.run().result()
@@ -178,12 +179,7 @@ def verify(
         _fail(f"--runs {runs}: expected an integer ≥ 1")
     settings = _settings(config)
     result = run_campaign(runs=runs, seed=seed, settings=settings)
-    if as_json or out is not None:
-        text = json.dumps(result, indent=2, default=float)
-        if out is not None:
-            out.write_text(text + "\n", encoding="utf-8")
-        if as_json:
-            typer.echo(text)
+    _emit(result, out, echo=as_json)
     if not as_json:
         for rec in result["records"]:
             typer.echo(

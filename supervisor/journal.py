@@ -24,6 +24,7 @@ from sqlalchemy import (
     Text,
     create_engine,
     event,
+    func,
     select,
 )
 from sqlalchemy.engine import Engine
@@ -102,9 +103,9 @@ class FaultRow(Base):
     recorded_at: Mapped[datetime] = mapped_column(DateTime(timezone=True))
 
 
-def default_url(path: str) -> str:
-    """SQLAlchemy URL of a SQLite file."""
-    return f"sqlite:///{path}"
+def journal_url(target: str) -> str:
+    """`target` if it is a SQLAlchemy URL, else the URL of the SQLite file it names."""
+    return target if "://" in target else f"sqlite:///{target}"
 
 
 def make_engine(url: str) -> Engine:
@@ -220,29 +221,32 @@ class Journal:
     def counts(self) -> JournalCounts:
         """Row counts per table."""
         with Session(self.engine) as s:
+
+            def count(row: type[Base]) -> int:
+                return s.scalar(select(func.count()).select_from(row)) or 0
+
             return JournalCounts(
-                cycles=len(s.scalars(select(CycleRow.id)).all()),
-                temperatures=len(s.scalars(select(TemperatureRow.id)).all()),
-                faults=len(s.scalars(select(FaultRow.id)).all()),
+                cycles=count(CycleRow), temperatures=count(TemperatureRow), faults=count(FaultRow)
             )
+
+    def _rows(self, row: type[RunRow | CycleRow | FaultRow]) -> list[dict[str, Any]]:
+        """Every row of one table in insertion order, as plain dicts keyed by column."""
+        keys = [c.key for c in row.__table__.columns]
+        with Session(self.engine) as s:
+            rows = s.scalars(select(row).order_by(row.id)).all()
+            return [{k: getattr(r, k) for k in keys} for r in rows]
 
     def runs(self) -> list[dict[str, Any]]:
         """Every run's stamp (version, configuration hash, backend) as plain dicts."""
-        with Session(self.engine) as s:
-            rows = s.scalars(select(RunRow).order_by(RunRow.id)).all()
-            return [{c.key: getattr(r, c.key) for c in RunRow.__table__.columns} for r in rows]
+        return self._rows(RunRow)
 
     def cycles(self) -> list[dict[str, Any]]:
         """All cycles in insertion order as plain dicts."""
-        with Session(self.engine) as s:
-            rows = s.scalars(select(CycleRow).order_by(CycleRow.id)).all()
-            return [{c.key: getattr(r, c.key) for c in CycleRow.__table__.columns} for r in rows]
+        return self._rows(CycleRow)
 
     def faults(self) -> list[dict[str, Any]]:
         """All faults in insertion order as plain dicts (black box still JSON text)."""
-        with Session(self.engine) as s:
-            rows = s.scalars(select(FaultRow).order_by(FaultRow.id)).all()
-            return [{c.key: getattr(r, c.key) for c in FaultRow.__table__.columns} for r in rows]
+        return self._rows(FaultRow)
 
     def close(self) -> None:
         """Dispose of the engine's connections."""
