@@ -59,15 +59,10 @@ def make_backend(
         return BackendBundle(plant, plant, lambda: None)
     if name == "azd-emulator":
         from device.drive.azd_emulator import start_emulated_backend
-        from device.drive.backend import DriveConfig
         from device.drive.simulated import SimulatedPlant
-        from device.geometry import Geometry
-        from device.limits import ActuatorLimits
 
         plant = SimulatedPlant(seed=seed, seat_load_kg=seat_load_kg)
-        emulator, backend = start_emulated_backend(
-            DriveConfig(Geometry(), ActuatorLimits()), plant=plant
-        )
+        emulator, backend = start_emulated_backend(plant=plant)  # the default machine
         return BackendBundle(backend, plant, emulator.stop)
     if name == "azd":
         from device.drive.azd import AzdBackend
@@ -137,10 +132,12 @@ class SnapshotServer:
         os.chmod(self.socket_path, 0o660)
         self._spawn(self._publish())
 
-    def _spawn(self, coro: Any) -> None:
+    def _spawn(self, coro: Any) -> asyncio.Task[None]:
+        """A task that stop() will cancel (kept referenced until it is done)."""
         t = asyncio.get_running_loop().create_task(coro)
         self._tasks.add(t)
         t.add_done_callback(self._tasks.discard)
+        return t
 
     async def stop(self) -> None:
         """Close the server and every client."""
@@ -193,9 +190,7 @@ class SnapshotServer:
         self.clients.add(c)
         self.stats.connected += 1
         self._offer(c, encode(self.sup.latest_snapshot))  # the full snapshot on connect
-        sender = asyncio.get_running_loop().create_task(self._send_loop(c))
-        self._tasks.add(sender)
-        sender.add_done_callback(self._tasks.discard)
+        sender = self._spawn(self._send_loop(c))
         try:
             while not c.dropped:
                 try:
