@@ -26,7 +26,7 @@ from pymodbus.server import ModbusTcpServer
 from pymodbus.simulator import DataType, SimData, SimDevice
 
 from device.drive import azd_registers as reg
-from device.drive.azd import AzdBackend
+from device.drive.azd import DEFAULT_DEVICE_IDS, AzdBackend
 from device.drive.backend import (
     Axis,
     DriveConfig,
@@ -39,7 +39,6 @@ from device.drive.simulated import SimulatedPlant
 from device.geometry import Geometry
 from device.limits import ActuatorLimits
 
-DEFAULT_DEVICE_IDS: dict[Axis, int] = {Axis.LEFT: 1, Axis.RIGHT: 2, Axis.SUB: 3}
 _BLOCK_WORDS = 0x0200
 
 _Action = Callable[
