@@ -22,6 +22,7 @@ import numpy as np
 from device.geometry import Geometry, StrokeWindow
 from device.reference import reference_trajectory
 from device.trajectory import JointTrajectory
+from supervisor.blackbox import TelemetrySample
 from supervisor.config import SupervisorSettings
 from supervisor.faults import Fault, SafetyFunction
 from supervisor.injection import Injection
@@ -31,6 +32,9 @@ from supervisor.simulate import Scenario, SimulationRequest
 SCHEMA = "riseguard.verify/1"
 PLANT_OVERLOAD_ALARM_S = 5.0
 """The simulated AZD driver's overload alarm time (PlantParameters.overload_alarm_s)."""
+HOLD_BOUND_MM = 0.5
+"""Travel allowed after a category 2 stop, which holds position: noise level only."""
+_PROTECTIVE_STOP = frozenset({"protective_stop"})
 
 
 @dataclass
@@ -128,9 +132,10 @@ class Campaign:
         inject_s: float,
         *,
         max_detect_s: float,
-        travel_mm: float,
-        end_states: frozenset[str],
+        travel_mm: float = HOLD_BOUND_MM,
+        end_states: frozenset[str] = _PROTECTIVE_STOP,
     ) -> RunOutcome:
+        """Detection in time, the stop in the detection tick, no pulses or travel after it."""
         sup = sc.sup
         if fault is None:
             out.problems.append("not detected")
@@ -150,8 +155,6 @@ class Campaign:
             )
             if tr.stop_commanded_tick != tr.detected_tick:
                 out.problems.append("stop not commanded in the detection tick")
-            if tr.detected_tick != fault.tick and tr.fault is not None:
-                pass  # an earlier function stopped first: still a stop in its own tick
             out.pulses_after_stop = tr.pulses_after_stop
             out.travel_after_stop_mm = round(tr.max_travel_m * 1000.0, 4)
             if tr.pulses_after_stop:
@@ -164,10 +167,6 @@ class Campaign:
             out.problems.append(f"ended in {sup.machine.state_id}")
         out.passed = not out.problems
         return out
-
-    def _hold_bound_mm(self, sc: Scenario) -> float:
-        """Category 2 stops hold position: noise-level travel only."""
-        return 0.5
 
     def _descent_bound_mm(self, sc: Scenario, since_s: float) -> float:
         """Category 0/1 stops: the seat may sink, at most at the allowed descent speed."""
@@ -208,8 +207,6 @@ class Campaign:
             first,
             ref_s,
             max_detect_s=bound,
-            travel_mm=self._hold_bound_mm(sc),
-            end_states=frozenset({"protective_stop"}),
         )
         worst = sc.sup.stats.max_sync_error_m * 1000.0
         if first is None and worst <= c.limit_mm:
@@ -243,8 +240,6 @@ class Campaign:
             _first(sc.sup, SafetyFunction.FOLLOWING, t),
             t,
             max_detect_s=bound,
-            travel_mm=self._hold_bound_mm(sc),
-            end_states=frozenset({"protective_stop"}),
         )
 
     def singular(self) -> RunOutcome:
@@ -289,8 +284,6 @@ class Campaign:
             first if ok else None,
             t,
             max_detect_s=1.0,
-            travel_mm=self._hold_bound_mm(sc),
-            end_states=frozenset({"protective_stop"}),
         )
 
     def stroke(self) -> RunOutcome:
@@ -427,7 +420,7 @@ class Campaign:
             _first(sc.sup, SafetyFunction.ESTOP, t),
             t,
             max_detect_s=2 * self.period,
-            travel_mm=0.5 + self._descent_bound_mm(sc, t),
+            travel_mm=HOLD_BOUND_MM + self._descent_bound_mm(sc, t),
             end_states=frozenset({"emergency_stop"}),
         )
 
@@ -449,7 +442,7 @@ class Campaign:
             _first(sc.sup, SafetyFunction.POWERLOSS, t),
             t,
             max_detect_s=2 * self.period,
-            travel_mm=0.5 + self._descent_bound_mm(sc, t),
+            travel_mm=HOLD_BOUND_MM + self._descent_bound_mm(sc, t),
             end_states=frozenset({"power_restored"}),
         )
         sup = sc.sup
@@ -506,8 +499,6 @@ class Campaign:
             f,
             cross,
             max_detect_s=self.settings.thermal.filter_s + 2 * self.period,
-            travel_mm=self._hold_bound_mm(sc),
-            end_states=frozenset({"protective_stop"}),
         )
         return out
 
@@ -536,7 +527,6 @@ class Campaign:
             t,
             max_detect_s=c.filter_s + 3 * self.period,
             travel_mm=math.inf,
-            end_states=frozenset({"protective_stop"}),
         )
         return out
 
@@ -570,8 +560,6 @@ class Campaign:
                 _first(sc.sup, SafetyFunction.WATCHDOG, t),
                 t,
                 max_detect_s=(w.comm_timeout_ticks + 1) * self.period,
-                travel_mm=self._hold_bound_mm(sc),
-                end_states=frozenset({"protective_stop"}),
             )
         sc = Scenario(self._request((), speed=speed), settings=self.settings)
         sup = sc.sup
@@ -590,8 +578,6 @@ class Campaign:
             _first(sup, SafetyFunction.WATCHDOG, t),
             t,
             max_detect_s=(w.deadline_misses + 1) * self.period,
-            travel_mm=self._hold_bound_mm(sc),
-            end_states=frozenset({"protective_stop"}),
         )
 
     def table(self) -> dict[SafetyFunction, tuple[Callable[[], RunOutcome], tuple[str, ...]]]:
@@ -635,42 +621,39 @@ def _advance_to(sc: Scenario, t: float) -> None:
         sup.tick()
 
 
-def _sync_crossing(f: Fault, limit_m: float) -> float:
-    """When the sync error last rose above the limit before the fault (its black box)."""
+def _held_since(f: Fault, holds: Callable[[TelemetrySample], bool]) -> float:
+    """Start of the run of black-box samples, up to the fault, in which `holds` is true."""
     start = f.detected_at_s
     for s in reversed(f.blackbox):
-        err = (s.left_m - s.right_m) - (s.cmd_left_m - s.cmd_right_m)
-        if abs(err) <= limit_m:
+        if not holds(s):
             break
         start = s.time_s
     return start
+
+
+def _sync_crossing(f: Fault, limit_m: float) -> float:
+    """When the sync error last rose above the limit before the fault (its black box)."""
+    return _held_since(
+        f, lambda s: not abs((s.left_m - s.right_m) - (s.cmd_left_m - s.cmd_right_m)) <= limit_m
+    )
 
 
 def _full_since(f: Fault) -> float:
     """When the axis of an overload fault entered full load (from its black box)."""
-    axis = f.axis or "sub"
-    start = f.detected_at_s
-    for s in reversed(f.blackbox):
-        pct = getattr(s, f"load_{axis}_pct")
-        if pct < 97.0:
-            break
-        start = s.time_s
-    return start
+    load = f"load_{f.axis or 'sub'}_pct"
+    return _held_since(f, lambda s: not getattr(s, load) < 97.0)
 
 
 def _temperature_crossing(f: Fault, settings: SupervisorSettings) -> float:
     """First black-box sample above a stop limit before the fault."""
     c = settings.thermal
-    start = f.detected_at_s
-    for s in reversed(f.blackbox):
-        hot = (
+    return _held_since(
+        f,
+        lambda s: (
             max(s.temp_left_c, s.temp_right_c, s.temp_sub_c) > c.driver_stop_c
             or s.temp_control_unit_c > c.control_unit_stop_c
-        )
-        if not hot:
-            break
-        start = s.time_s
-    return start
+        ),
+    )
 
 
 def _worst(values: list[float | None]) -> float | None:
