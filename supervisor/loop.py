@@ -393,16 +393,12 @@ class Supervisor:
         b = self.backend
         if state == "configured":
             if b.lifecycle is Lifecycle.UNCONFIGURED:
-                b.configure(DriveConfig(self.geometry, self.limits, seat_mass_kg=self.seat_mass_kg))
+                self._configure_backend()
             elif b.lifecycle is Lifecycle.ACTIVE:
                 b.de_energise()
             self._deenergise_at = None
         elif state == "energised":
-            if b.lifecycle is Lifecycle.INACTIVE:
-                reset_alarms = getattr(b, "reset_alarms", None)
-                if reset_alarms is not None:
-                    reset_alarms()
-                b.energise()
+            self._energise_backend()
             self._pending_rebase = True
         elif state == "stand":
             s = self.schedule(self.speed)
@@ -428,14 +424,8 @@ class Supervisor:
         elif state == "ready":
             if event == "acknowledge":
                 if b.lifecycle is Lifecycle.UNCONFIGURED:
-                    b.configure(
-                        DriveConfig(self.geometry, self.limits, seat_mass_kg=self.seat_mass_kg)
-                    )
-                if b.lifecycle is Lifecycle.INACTIVE:
-                    reset_alarms = getattr(b, "reset_alarms", None)
-                    if reset_alarms is not None:
-                        reset_alarms()
-                    b.energise()
+                    self._configure_backend()
+                self._energise_backend()
                 self._rebase()
                 self.active_faults.clear()
         elif state == "emergency_stop":
@@ -457,18 +447,36 @@ class Supervisor:
             self._rebase()
 
     # ----------------------------------------------------------------- helpers
-    def _plan_recovery(self) -> Any:
-        fb = self.feedback
-        if fb is None:
-            raise RecoveryError("no feedback to plan the slow return from")
+    def _configure_backend(self) -> None:
+        """UNCONFIGURED → INACTIVE with this supervisor's machine."""
+        self.backend.configure(
+            DriveConfig(self.geometry, self.limits, seat_mass_kg=self.seat_mass_kg)
+        )
+
+    def _energise_backend(self) -> None:
+        """INACTIVE → ACTIVE, driver alarms reset first (their causes were checked already)."""
+        b = self.backend
+        if b.lifecycle is Lifecycle.INACTIVE:
+            reset_alarms = getattr(b, "reset_alarms", None)
+            if reset_alarms is not None:
+                reset_alarms()
+            b.energise()
+
+    def _counts(self, fb: Feedback) -> tuple[int, int, int]:
+        """The fed-back (left, right, sub) positions in pulses."""
         p = self.pulse_m
-        start = (
+        return (
             round(fb.left.position_m / p),
             round(fb.right.position_m / p),
             round(fb.sub.position_m / p),
         )
+
+    def _plan_recovery(self) -> Any:
+        fb = self.feedback
+        if fb is None:
+            raise RecoveryError("no feedback to plan the slow return from")
         return plan_recovery(
-            start,
+            self._counts(fb),
             self.seat_counts,
             self.geometry,
             self.limits,
@@ -480,12 +488,7 @@ class Supervisor:
         fb = self.feedback
         if fb is None:
             return
-        p = self.pulse_m
-        self.cmd = [
-            round(fb.left.position_m / p),
-            round(fb.right.position_m / p),
-            round(fb.sub.position_m / p),
-        ]
+        self.cmd = list(self._counts(fb))
 
     def _refusal(self, code: str, reason: str) -> None:
         self.refusals.append((self.now_s, code, reason))
@@ -894,9 +897,11 @@ class Supervisor:
                 pk[2] = sl
             if temp > pk[3]:
                 pk[3] = temp
+        pos: tuple[float, float, float] | None = None  # read once, only if a stop is traced
         for t in self.traces:
             if t.open and t.stop_commanded_at_s is not None:
-                pos = self._true_positions(left.position_m, right.position_m, sub.position_m)
+                if pos is None:
+                    pos = self._true_positions(left.position_m, right.position_m, sub.position_m)
                 if t.at_stop_m is None:
                     t.at_stop_m = pos
                 else:
