@@ -36,11 +36,6 @@ class TelemetrySample:
         return asdict(self)
 
 
-def astuple_fast(sample: TelemetrySample) -> tuple[Any, ...]:
-    """The sample's fields as a tuple, in declaration order."""
-    return tuple(getattr(sample, f) for f in TelemetrySample.__slots__)
-
-
 class BlackBox:
     """Keeps the newest `capacity` samples; `dump()` copies them out oldest first."""
 
@@ -48,12 +43,11 @@ class BlackBox:
         self.capacity = max(1, round(seconds / period_s))
         self._ring: deque[tuple[Any, ...]] = deque(maxlen=self.capacity)
 
-    def record(self, sample: TelemetrySample) -> None:
-        """Append one tick, dropping the oldest when full."""
-        self._ring.append(astuple_fast(sample))
-
     def record_values(self, *values: Any) -> None:
-        """Append one tick given as the TelemetrySample fields in order (the loop's fast path)."""
+        """Append one tick given as the TelemetrySample fields in order, dropping the oldest.
+
+        Plain values, not a TelemetrySample: the loop records every tick, dumps are rare.
+        """
         self._ring.append(values)
 
     def dump(self) -> tuple[TelemetrySample, ...]:

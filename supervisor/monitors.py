@@ -102,10 +102,6 @@ class Monitor:
         """Forget filter state after an operator reset."""
 
 
-def _energised(phase: Phase) -> bool:
-    return phase is not Phase.OFF and phase is not Phase.DESCENT
-
-
 class SyncMonitor(Monitor):
     """SF-SYNC: left/right error (against the commanded difference), its rate, a locked tier."""
 
@@ -123,18 +119,12 @@ class SyncMonitor(Monitor):
         self._lag = max(1, round(c.rate_window_s / period_s))
         self._history: deque[float] = deque(maxlen=self._lag + 1)
 
-    @staticmethod
-    def error_m(x: TickInputs) -> float:
-        """Sync error: left − right beyond what was commanded (0 when both got the same)."""
-        fb = x.feedback
-        assert fb is not None
-        return (fb.left.position_m - fb.right.position_m) - (x.cmd_left_m - x.cmd_right_m)
-
     def check(self, x: TickInputs) -> list[Detection]:
         fb = x.feedback
         if fb is None or x.phase is Phase.OFF or x.phase is Phase.DESCENT:
             self._history.clear()
             return _NOTHING
+        # left − right beyond what was commanded (0 when both got the same pulses)
         err = (fb.left.position_m - fb.right.position_m) - (x.cmd_left_m - x.cmd_right_m)
         physical = abs(fb.left.position_m - fb.right.position_m)
         hist = self._history
