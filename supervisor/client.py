@@ -24,6 +24,14 @@ class ClientError(RuntimeError):
     """The daemon is unreachable, went away, or did not answer in time."""
 
 
+def _result(msg: dict[str, Any]) -> dict[str, Any]:
+    """A reply message as `send()` returns it: `{"ok": true}` or `{"ok": false, "reason"}`."""
+    out: dict[str, Any] = {"ok": bool(msg.get("ok"))}
+    if not out["ok"]:
+        out["reason"] = msg.get("reason")
+    return out
+
+
 class SupervisorClient:
     """Blocking client: `connect()`, `latest`, `snapshots()`, `on_snapshot`, `send()`."""
 
@@ -106,10 +114,7 @@ class SupervisorClient:
         finally:
             with self._lock:
                 self._replies.pop(ident, None)
-        out: dict[str, Any] = {"ok": bool(msg.get("ok"))}
-        if not out["ok"]:
-            out["reason"] = msg.get("reason")
-        return out
+        return _result(msg)
 
     def snapshots(self, timeout_s: float | None = None) -> Iterator[dict[str, Any]]:
         """Snapshots as they arrive (ends when the connection closes or times out)."""
@@ -214,10 +219,7 @@ class AsyncSupervisorClient:
             msg = await asyncio.wait_for(fut, self.timeout_s)
         except TimeoutError:
             raise ClientError(f"no reply to {command!r} within {self.timeout_s} s") from None
-        out: dict[str, Any] = {"ok": bool(msg.get("ok"))}
-        if not out["ok"]:
-            out["reason"] = msg.get("reason")
-        return out
+        return _result(msg)
 
     async def close(self) -> None:
         """Close the connection."""

@@ -11,7 +11,7 @@ import pytest
 
 from device.drive.faults import PlantFault
 from supervisor.faults import SafetyFunction
-from supervisor.injection import INJECTIONS
+from supervisor.injection import Injection
 from supervisor.loop import Supervisor
 from tests.supervisor.conftest import SupervisorFactory
 
@@ -30,8 +30,8 @@ CASES: list[tuple[str, dict[str, Any], SafetyFunction, str]] = [
 
 def inject(sup: Supervisor, kind: str, at_s: float, **params: Any) -> None:
     assert sup.plant is not None
-    for fault, delay, base in INJECTIONS[kind]:
-        sup.plant.inject(fault, at_s + delay, **{**base, **params})
+    for fault, when_s, fault_params in Injection(kind, at_s, tuple(params.items())).plant_faults:
+        sup.plant.inject(fault, when_s, **fault_params)
 
 
 @pytest.mark.parametrize(("kind", "params", "sf", "end"), CASES, ids=[c[0] for c in CASES])
