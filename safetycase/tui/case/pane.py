@@ -19,8 +19,8 @@ from textual.widgets.tree import TreeNode
 
 from hazards.errors import RegisterError
 from safetycase.evidence_service import EvidenceService
-from safetycase.gaps import Gap, compute_gaps
-from safetycase.gsn import GsnNode, GsnType, SafetyCase, Support, compute_safety_case
+from safetycase.gaps import Gap, find_gaps
+from safetycase.gsn import GsnNode, GsnType, SafetyCase, Support, build_safety_case
 
 SUPPORT_STYLES: dict[Support, str] = {
     Support.SUPPORTED: "green",
@@ -96,9 +96,11 @@ class CasePane(Vertical):
 
     @work(thread=True, exclusive=True, group="case-load")
     def _load(self) -> None:
-        try:
-            case = compute_safety_case(self.evidence)
-            gaps = compute_gaps(self.evidence)
+        register = self.evidence.register
+        try:  # the register and the evidence read once for both, as the audit pack does
+            hazards, evidence = register.hazards(), self.evidence.list_evidence()
+            case = build_safety_case(hazards, register.method, evidence, self.evidence.running)
+            gaps = find_gaps(hazards, register.method, evidence)
         except RegisterError as exc:
             self.app.call_from_thread(self.app.notify, str(exc), severity="error")
             return
