@@ -162,6 +162,7 @@ class RiseguardApp(App[None]):
 
     @on(TabbedContent.TabActivated, "#tabs")
     def _tab_activated(self, event: TabbedContent.TabActivated) -> None:
+        """Read a screen's data when it is shown (the register's too, as the first tab)."""
         if event.pane.id == "review":
             self.query_one(ReviewPane).reload()
         elif event.pane.id == "register":
@@ -190,12 +191,11 @@ class RiseguardApp(App[None]):
         self.open_editor(message.hazard)
 
     def open_editor(self, hazard: Hazard | None) -> None:
-        """Open the hazard editor; the register and review lists reload after a save."""
+        """Open the hazard editor; the register list reloads after a save (review when shown)."""
 
         def done(saved: Hazard | None) -> None:
             if saved is not None:
                 self.query_one(RegisterPane).reload()
-                self.query_one(ReviewPane).reload()
 
         self.push_screen(HazardEditor(self.service, hazard), done)
 
@@ -207,16 +207,7 @@ class RiseguardApp(App[None]):
     def open_hazard(self, hazard_id: str) -> None:
         """Show a hazard in the register screen and open its editor (e.g. from a gap)."""
         self.action_show_tab("register")
-        self._fetch_hazard(hazard_id)
-
-    @work(thread=True, exclusive=True, group="app-fetch")
-    def _fetch_hazard(self, hazard_id: str) -> None:
-        try:
-            hazard = self.service.get(hazard_id)
-        except RegisterError as exc:
-            self.call_from_thread(self.notify, str(exc), severity="error")
-            return
-        self.call_from_thread(self.open_editor, hazard)
+        self.query_one(RegisterPane).edit(hazard_id)
 
     @on(CasePane.Jump)
     def _jump(self, message: CasePane.Jump) -> None:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from collections.abc import Callable
+from functools import partial
+from typing import Any, ClassVar, Protocol
 
 from rich.text import Text
 from textual import on, work
@@ -15,11 +17,23 @@ from textual.worker import get_current_worker
 from hazards.errors import RegisterError
 from safetycase.evidence import DurabilityDetails, Evidence, TemperatureDetails
 from safetycase.evidence_service import EvidenceService
-from safetycase.tui.evidence.campaign import CampaignOutcome, run_durability, run_verification
+from safetycase.tui.evidence.campaign import (
+    CampaignOutcome,
+    Progress,
+    run_durability,
+    run_verification,
+)
 from safetycase.tui.evidence.plots import evidence_plot
 from safetycase.tui.form import FormDialog, FormField
+from safetycase.tui.tables import cursor_key, move_cursor_to
 
 RESULT_STYLES = {"pass": "bold green", "fail": "bold white on red", "open": "yellow"}
+
+
+class Campaign(Protocol):
+    """A campaign of `campaign.py` with its settings bound, left to run with progress reports."""
+
+    def __call__(self, *, progress: Progress, cancelled: Callable[[], bool]) -> CampaignOutcome: ...
 
 
 def _float(values: dict[str, str], key: str, label: str) -> float | None:
@@ -99,18 +113,13 @@ class EvidencePane(Vertical):
             if r.stale:
                 result = Text("stale", style="dim")
             table.add_row(r.id, r.kind.value, result, r.title, key=r.id)
-        wanted = self.focus_on or (keep.id if keep is not None else None)
+        move_cursor_to(table, self.focus_on or (keep.id if keep is not None else None))
         self.focus_on = None
-        if wanted is not None and wanted in {r.id for r in records}:
-            table.move_cursor(row=table.get_row_index(wanted))
         self._plot()
 
     def selected(self) -> Evidence | None:
         """The record under the cursor."""
-        table = self.query_one("#evidence-table", DataTable)
-        if not self.records or not 0 <= table.cursor_row < len(self.records):
-            return None
-        key = table.coordinate_to_cell_key(table.cursor_coordinate).row_key.value
+        key = cursor_key(self.query_one("#evidence-table", DataTable))
         return next((r for r in self.records if r.id == key), None)
 
     @on(DataTable.RowHighlighted, "#evidence-table")
@@ -302,26 +311,9 @@ class EvidencePane(Vertical):
 
     def start_durability(self, cycles: int, load_kg: float, speed: int) -> None:
         """Run the durability campaign in a worker, with the progress bar."""
-        if self._busy():
-            return
-        self._durability(cycles, load_kg, speed)
-
-    @work(thread=True, exclusive=True, group="evidence-run")
-    def _durability(self, cycles: int, load_kg: float, speed: int) -> None:
-        worker = get_current_worker()
-        try:
-            outcome = run_durability(
-                self.evidence,
-                cycles=cycles,
-                load_kg=load_kg,
-                speed=speed,
-                progress=self._progress_from_thread,
-                cancelled=lambda: worker.is_cancelled,
-            )
-        except (RegisterError, ValueError) as exc:
-            self.app.call_from_thread(self._finished, None, str(exc))
-            return
-        self.app.call_from_thread(self._finished, outcome, "")
+        self._start(
+            partial(run_durability, self.evidence, cycles=cycles, load_kg=load_kg, speed=speed)
+        )
 
     def action_run_verification(self) -> None:
         """Run the supervisor's verification on the simulated plant (asks for runs per function)."""
@@ -350,31 +342,27 @@ class EvidencePane(Vertical):
 
     def start_verification(self, runs: int) -> None:
         """Run the verification campaign in a worker, with the progress bar."""
-        if self._busy():
+        self._start(partial(run_verification, self.evidence, runs=runs))
+
+    def _start(self, campaign: Campaign) -> None:
+        """Run one campaign at a time: a second one is refused while the first runs."""
+        if self.running:
+            self.app.notify("A campaign is already running", severity="warning")
             return
-        self._verification(runs)
+        self.running = True
+        self._run(campaign)
 
     @work(thread=True, exclusive=True, group="evidence-run")
-    def _verification(self, runs: int) -> None:
+    def _run(self, campaign: Campaign) -> None:
         worker = get_current_worker()
         try:
-            outcome = run_verification(
-                self.evidence,
-                runs=runs,
-                progress=self._progress_from_thread,
-                cancelled=lambda: worker.is_cancelled,
+            outcome = campaign(
+                progress=self._progress_from_thread, cancelled=lambda: worker.is_cancelled
             )
         except (RegisterError, ValueError) as exc:
             self.app.call_from_thread(self._finished, None, str(exc))
             return
         self.app.call_from_thread(self._finished, outcome, "")
-
-    def _busy(self) -> bool:
-        if self.running:
-            self.app.notify("A campaign is already running", severity="warning")
-            return True
-        self.running = True
-        return False
 
     def _progress_from_thread(self, done: int, total: int, what: str) -> None:
         self.app.call_from_thread(self._progress, done, total, what)

@@ -18,6 +18,7 @@ from hazards.hazard import Hazard, HazardStatus, HazardSummary
 from hazards.repository import HazardFilter
 from hazards.service import RegisterService
 from safetycase.tui.bands import band_text
+from safetycase.tui.tables import cursor_key, move_cursor_to
 
 SORTS: dict[str, str] = {
     "id": "ID",
@@ -90,9 +91,6 @@ class RegisterPane(Vertical):
         yield table
         yield Static("", id="register-summary", classes="summary")
 
-    def on_mount(self) -> None:
-        self.reload()
-
     def current_filter(self) -> HazardFilter:
         """The filter the widgets describe."""
         text = self.query_one("#register-search", Input).value.strip()
@@ -135,10 +133,9 @@ class RegisterPane(Vertical):
                 " ".join(h.safety_functions),
                 key=h.id,
             )
-        if keep is not None and keep in {h.id for h in self.rows}:
-            table.move_cursor(row=table.get_row_index(keep))
+        move_cursor_to(table, keep)
         counts = {
-            b: sum(1 for h in self.rows if (h.residual_band or h.initial_band) == b)
+            b: sum(1 for h in self.rows if h.final_band == b)
             for b in ("low", "alarp", "intolerable")
         }
         direction = "↓" if self.sort_reverse else "↑"
@@ -150,11 +147,7 @@ class RegisterPane(Vertical):
 
     def selected_id(self) -> str | None:
         """The id of the hazard under the cursor."""
-        table = self.query_one("#register-table", DataTable)
-        if not self.rows or table.cursor_row < 0 or table.cursor_row >= table.row_count:
-            return None
-        key = table.coordinate_to_cell_key(table.cursor_coordinate).row_key.value
-        return key
+        return cursor_key(self.query_one("#register-table", DataTable))
 
     @on(Input.Changed, "#register-search")
     def _search_changed(self) -> None:
@@ -214,10 +207,11 @@ class RegisterPane(Vertical):
         if hazard_id is None:
             self.app.notify("No hazard selected", severity="warning")
             return
-        self._fetch(hazard_id)
+        self.edit(hazard_id)
 
     @work(thread=True, exclusive=True, group="register-fetch")
-    def _fetch(self, hazard_id: str) -> None:
+    def edit(self, hazard_id: str) -> None:
+        """Read a hazard (in a worker) and ask the app to open the editor on it."""
         try:
             hazard = self.service.get(hazard_id)
         except RegisterError as exc:

@@ -19,6 +19,7 @@ from hazards.service import RegisterService
 from safetycase.tui.bands import band_text
 from safetycase.tui.review.event import EventDetail
 from safetycase.tui.review.sign import SignDialog
+from safetycase.tui.tables import cursor_key, move_cursor_to
 
 
 def change_summary(event: AuditEvent) -> str:
@@ -57,7 +58,6 @@ class ReviewPane(Vertical):
         super().__init__(**kwargs)
         self.service = service
         self.only_pending = True
-        self.rows: list[HazardSummary] = []
         self.shown_history: str | None = None
         self.events: list[AuditEvent] = []
 
@@ -76,9 +76,6 @@ class ReviewPane(Vertical):
         history.add_columns("#", "When (UTC)", "Who", "Action", "Rev", "What")
         yield history
 
-    def on_mount(self) -> None:
-        self.reload()
-
     def reload(self) -> None:
         """Read the pending list again (in a worker)."""
         self._load(self.only_pending)
@@ -96,22 +93,19 @@ class ReviewPane(Vertical):
         method = self.service.method
         table = self.query_one("#review-table", DataTable)
         keep = self.selected_id()
-        self.rows = rows
         table.clear()
         for h in rows:
-            final_band = h.residual_band or h.initial_band
             final_risk = h.residual_risk if h.residual_risk is not None else h.initial_risk
             table.add_row(
                 h.id,
                 h.title,
                 str(h.revision),
                 h.status.value,
-                band_text(method, final_band, final_risk),
+                band_text(method, h.final_band, final_risk),
                 h.updated_by,
                 key=h.id,
             )
-        if keep is not None and keep in {h.id for h in rows}:
-            table.move_cursor(row=table.get_row_index(keep))
+        move_cursor_to(table, keep)
         which = "awaiting review" if self.only_pending else "in the register"
         self.query_one("#review-heading", Static).update(
             f"{len(rows)} hazards {which} · you sign as {self.service.user}"
@@ -120,10 +114,7 @@ class ReviewPane(Vertical):
 
     def selected_id(self) -> str | None:
         """The id of the hazard under the cursor."""
-        table = self.query_one("#review-table", DataTable)
-        if not self.rows or not 0 <= table.cursor_row < table.row_count:
-            return None
-        return table.coordinate_to_cell_key(table.cursor_coordinate).row_key.value
+        return cursor_key(self.query_one("#review-table", DataTable))
 
     @on(DataTable.RowHighlighted, "#review-table")
     def _history_for_cursor(self) -> None:
