@@ -12,6 +12,26 @@ if TYPE_CHECKING:
     from safetycase.tui.app import RiseguardApp
 
 
+PANE_COMMANDS: tuple[tuple[str, str, str, str], ...] = (
+    (
+        "Run a durability campaign",
+        "cycles on the simulated robot, logged as evidence",
+        "evidence",
+        "run_durability",
+    ),
+    (
+        "Run the verification",
+        "every safety function against the simulated plant",
+        "evidence",
+        "run_verification",
+    ),
+    ("Log a durability cycle", "enter a cycle by hand", "evidence", "log_cycle"),
+    ("Log a temperature reading", "enter a reading by hand", "evidence", "log_reading"),
+    ("Export the audit pack", "write the audit pack", "export", "export"),
+)
+"""(name, help, tab, action) of the commands that run one screen's action."""
+
+
 class RiseguardCommands(Provider):
     """Go to a screen, open the help, start an action (e.g. the emergency stop)."""
 
@@ -27,31 +47,10 @@ class RiseguardCommands(Provider):
             ("New hazard", "write a new hazard in the register", app.action_new_hazard),
             ("Help", "keys, screens and what refusals mean", app.action_help),
             ("Verify the audit trail", "recompute the hash chain", app.action_verify_audit),
-            (
-                "Run a durability campaign",
-                "cycles on the simulated robot, logged as evidence",
-                partial(app.run_pane_action, "evidence", "run_durability"),
-            ),
-            (
-                "Run the verification",
-                "every safety function against the simulated plant",
-                partial(app.run_pane_action, "evidence", "run_verification"),
-            ),
-            (
-                "Log a durability cycle",
-                "enter a cycle by hand",
-                partial(app.run_pane_action, "evidence", "log_cycle"),
-            ),
-            (
-                "Log a temperature reading",
-                "enter a reading by hand",
-                partial(app.run_pane_action, "evidence", "log_reading"),
-            ),
-            (
-                "Export the audit pack",
-                "write the audit pack",
-                partial(app.run_pane_action, "export", "export"),
-            ),
+        ]
+        items += [
+            (name, help_text, partial(app.run_pane_action, tab, action))
+            for name, help_text, tab, action in PANE_COMMANDS
         ]
         return items
 

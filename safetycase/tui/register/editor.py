@@ -6,6 +6,7 @@ Saving calls the register service in a worker; a refusal is shown exactly as the
 from __future__ import annotations
 
 import re
+from enum import StrEnum
 from typing import Any, ClassVar
 
 from pydantic import ValidationError
@@ -61,6 +62,12 @@ def validation_message(hazard_id: str, exc: ValidationError) -> str:
     first = exc.errors()[0]
     where = ".".join(str(p) for p in first["loc"])
     return f"{hazard_id or '?'}: {where}: {first['msg']}"
+
+
+def enum_select(chosen: StrEnum, widget_id: str) -> Select[str]:
+    """A compact choice among the values of `chosen`'s enum, `chosen` selected."""
+    options = [(member.value, member.value) for member in type(chosen)]
+    return Select(options, value=chosen.value, allow_blank=False, id=widget_id, compact=True)
 
 
 class HazardEditor(ModalScreen[Hazard | None]):
@@ -122,21 +129,9 @@ class HazardEditor(ModalScreen[Hazard | None]):
             yield from self._field("Title", h.title if h else "", "editor-title-input")
             with Horizontal(classes="field"):
                 yield Label("Category", classes="field-label")
-                yield Select(
-                    [(c.value, c.value) for c in HazardCategory],
-                    value=h.category.value if h else HazardCategory.MECHANICAL.value,
-                    allow_blank=False,
-                    id="editor-category",
-                    compact=True,
-                )
+                yield enum_select(h.category if h else HazardCategory.MECHANICAL, "editor-category")
                 yield Label(" Phase ", classes="field-label-short")
-                yield Select(
-                    [(p.value, p.value) for p in LifecyclePhase],
-                    value=h.phase.value if h else LifecyclePhase.USE.value,
-                    allow_blank=False,
-                    id="editor-phase",
-                    compact=True,
-                )
+                yield enum_select(h.phase if h else LifecyclePhase.USE, "editor-phase")
             persons = ", ".join(p.value for p in h.persons) if h else "user"
             yield from self._field(
                 "Persons", persons, "editor-persons", ", ".join(p.value for p in Person)
@@ -153,13 +148,7 @@ class HazardEditor(ModalScreen[Hazard | None]):
             controls.add_columns("Step", "Measure", "Safety function", "Verification")
             yield controls
             with Horizontal(classes="field"):
-                yield Select(
-                    [(s.value, s.value) for s in ControlStep],
-                    value=ControlStep.SAFEGUARD.value,
-                    allow_blank=False,
-                    id="control-step",
-                    compact=True,
-                )
+                yield enum_select(ControlStep.SAFEGUARD, "control-step")
                 yield Input(placeholder="SF-… (optional)", id="control-sf", compact=True)
             yield from self._field("New measure", "", "control-description", "control measure")
             yield from self._field(
