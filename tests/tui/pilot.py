@@ -25,6 +25,13 @@ async def settle(pilot: Pilot[None], rounds: int = 3, timeout_s: float = 20.0) -
             await pilot.pause(0.02)
 
 
+async def press_settled(pilot: Pilot[None], *keys: str) -> None:
+    """Settle, press the keys, settle again: switch screens or open a dialog once all is shown."""
+    await settle(pilot)
+    await pilot.press(*keys)
+    await settle(pilot)
+
+
 async def until(pilot: Pilot[None], condition: Callable[[], bool], timeout_s: float = 10.0) -> None:
     """Pause until `condition()` holds (AssertionError after `timeout_s`)."""
     loop = asyncio.get_running_loop()

@@ -12,7 +12,7 @@ from safetycase.evidence import DurabilityDetails, TemperatureDetails
 from safetycase.tui.app import RiseguardApp
 from safetycase.tui.form import FormDialog
 from safetycase.tui.register.editor import HazardEditor
-from tests.tui.pilot import notifications, settle, until
+from tests.tui.pilot import notifications, press_settled, settle, until
 
 pytestmark = pytest.mark.timeout(90)
 
@@ -20,9 +20,7 @@ pytestmark = pytest.mark.timeout(90)
 async def test_log_a_cycle_and_a_reading_by_hand(admin: RegisterService) -> None:
     app = RiseguardApp(admin)
     async with app.run_test(size=(80, 24)) as pilot:
-        await settle(pilot)
-        await pilot.press("4")
-        await settle(pilot)
+        await press_settled(pilot, "4")
         await pilot.press("l")
         await settle(pilot)
         assert isinstance(app.screen, FormDialog)
@@ -67,9 +65,7 @@ async def test_durability_campaign_on_the_simulated_robot_with_progress(
 ) -> None:
     app = RiseguardApp(admin)
     async with app.run_test(size=(80, 24)) as pilot:
-        await settle(pilot)
-        await pilot.press("4")
-        await settle(pilot)
+        await press_settled(pilot, "4")
         await pilot.press("u")
         await settle(pilot)
         app.screen.query_one("#form-cycles", Input).value = "3"
@@ -94,9 +90,7 @@ async def test_a_gap_jumps_to_its_hazard_in_the_register(admin: RegisterService)
     admin.edit("HZ-003", h.revision, {"controls": []})
     app = RiseguardApp(admin)
     async with app.run_test(size=(80, 24)) as pilot:
-        await settle(pilot)
-        await pilot.press("5")
-        await settle(pilot)
+        await press_settled(pilot, "5")
         summary = str(app.query_one("#case-summary", Static).render())
         assert "top goal NOT supported" in summary
         gaps = app.query_one("#gaps-table", DataTable)
@@ -115,9 +109,7 @@ async def test_a_gap_jumps_to_its_hazard_in_the_register(admin: RegisterService)
 async def test_export_the_audit_pack(admin: RegisterService, tmp_path: Path) -> None:
     app = RiseguardApp(admin)
     async with app.run_test(size=(80, 24)) as pilot:
-        await settle(pilot)
-        await pilot.press("6")
-        await settle(pilot)
+        await press_settled(pilot, "6")
         app.query_one("#export-format", Select).value = "html"
         app.query_one("#export-dir", Input).value = str(tmp_path / "pack")
         await pilot.press("ctrl+s")
@@ -135,9 +127,7 @@ async def test_verification_on_the_simulated_robot_imports_one_record_per_safety
 
     app = RiseguardApp(admin)
     async with app.run_test(size=(80, 24)) as pilot:
-        await settle(pilot)
-        await pilot.press("4")
-        await settle(pilot)
+        await press_settled(pilot, "4")
         await pilot.press("y")
         await settle(pilot)
         app.screen.query_one("#form-runs", Input).value = "1"

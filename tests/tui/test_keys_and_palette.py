@@ -57,6 +57,8 @@ async def test_help_lists_the_keys_after_remapping(admin: RegisterService, tmp_p
         assert isinstance(app.screen, HelpScreen)
         text = "\n".join(str(s.render()) for s in app.screen.query(Static))
         assert "f9" in text and "emergency_stop" in text and str(keymap) in text
+        # the key table's own row, not the remapping example above it (which names f9 too)
+        assert ["f9", "E-STOP", "emergency_stop"] in [line.split() for line in text.splitlines()]
         await pilot.press("escape")
         assert not isinstance(app.screen, HelpScreen)
 

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import pytest
-from textual.widgets import DataTable, Input, Select, Static
+from textual.widgets import Button, DataTable, Input, Select, Static
 
 from hazards.service import RegisterService
 from safetycase.tui.app import RiseguardApp
-from tests.tui.pilot import notifications, settle, until
+from tests.tui.pilot import notifications, press_settled, settle, until
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -67,9 +67,7 @@ async def test_editing_scores_recomputes_r_live_and_saves_a_revision(
 ) -> None:
     app = RiseguardApp(admin)
     async with app.run_test(size=(80, 24)) as pilot:
-        await settle(pilot)
-        await pilot.press("enter")  # HZ-001 under the cursor
-        await settle(pilot)
+        await press_settled(pilot, "enter")  # HZ-001 under the cursor
         before = admin.get("HZ-001")
         assert before.initial.scores["S"] == 3
         line = app.screen.query_one("#initial-risk", Static)
@@ -86,14 +84,10 @@ async def test_editing_scores_recomputes_r_live_and_saves_a_revision(
         assert "HZ-001 saved at revision 2" in notifications(app)
 
 
-async def test_a_stale_edit_is_refused_with_the_registers_message(
-    admin: RegisterService, db_url: str
-) -> None:
+async def test_a_stale_edit_is_refused_with_the_registers_message(admin: RegisterService) -> None:
     app = RiseguardApp(admin)
     async with app.run_test(size=(80, 24)) as pilot:
-        await settle(pilot)
-        await pilot.press("enter")
-        await settle(pilot)
+        await press_settled(pilot, "enter")
         admin.edit("HZ-001", 1, {"harm": "changed meanwhile"})  # someone else saves first
         app.screen.query_one("#editor-title-input", Input).value = "my title"
         await pilot.press("ctrl+s")
@@ -106,17 +100,15 @@ async def test_a_stale_edit_is_refused_with_the_registers_message(
 async def test_a_control_with_a_safety_function_is_added(admin: RegisterService) -> None:
     app = RiseguardApp(admin)
     async with app.run_test(size=(80, 24)) as pilot:
-        await settle(pilot)
-        await pilot.press("enter")
-        await settle(pilot)
+        await press_settled(pilot, "enter")
         editor = app.screen
         editor.query_one("#control-description", Input).value = "Tilt sensor on the seat"
         editor.query_one("#control-sf", Input).value = "not-an-id"
-        editor.query_one("#control-add").press()
+        editor.query_one("#control-add", Button).press()
         await pilot.pause()
         assert "safety_function" in str(editor.query_one("#editor-error", Static).render())
         editor.query_one("#control-sf", Input).value = "SF-SYNC"
-        editor.query_one("#control-add").press()
+        editor.query_one("#control-add", Button).press()
         await pilot.pause()
         await pilot.press("ctrl+s")
         await settle(pilot)
@@ -127,9 +119,7 @@ async def test_a_control_with_a_safety_function_is_added(admin: RegisterService)
 async def test_a_new_hazard_is_added(admin: RegisterService) -> None:
     app = RiseguardApp(admin)
     async with app.run_test(size=(80, 24)) as pilot:
-        await settle(pilot)
-        await pilot.press("n")
-        await settle(pilot)
+        await press_settled(pilot, "n")
         editor = app.screen
         editor.query_one("#editor-id", Input).value = "HZ-099"
         editor.query_one("#editor-title-input", Input).value = "Cable trip hazard"
@@ -148,9 +138,7 @@ async def test_an_operator_may_not_edit_and_is_told_why(
     admin.add_user("olga", Role.OPERATOR)
     app = RiseguardApp(open_register(db_url, "olga"))
     async with app.run_test(size=(80, 24)) as pilot:
-        await settle(pilot)
-        await pilot.press("enter")
-        await settle(pilot)
+        await press_settled(pilot, "enter")
         app.screen.query_one("#editor-harm", Input).value = "edited by an operator"
         await pilot.press("ctrl+s")
         await settle(pilot)
@@ -162,9 +150,7 @@ async def test_an_operator_may_not_edit_and_is_told_why(
 async def test_persons_exposed_are_checked_by_the_domain(admin: RegisterService) -> None:
     app = RiseguardApp(admin)
     async with app.run_test(size=(80, 24)) as pilot:
-        await settle(pilot)
-        await pilot.press("enter")
-        await settle(pilot)
+        await press_settled(pilot, "enter")
         persons = app.screen.query_one("#editor-persons", Input)
         assert persons.value == "user"
         persons.value = "user, robot"

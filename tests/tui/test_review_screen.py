@@ -10,7 +10,7 @@ from hazards.service import RegisterService
 from safetycase.tui.app import RiseguardApp
 from safetycase.tui.review.event import EventDetail
 from safetycase.tui.review.sign import SignDialog
-from tests.tui.pilot import settle, until
+from tests.tui.pilot import press_settled, settle, until
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -21,12 +21,6 @@ def cursor_to(app: RiseguardApp, hazard_id: str) -> None:
     table.move_cursor(row=table.get_row_index(hazard_id))
 
 
-async def open_review(pilot: object, app: RiseguardApp) -> None:
-    await settle(pilot)  # type: ignore[arg-type]
-    await pilot.press("2")  # type: ignore[attr-defined]
-    await settle(pilot)  # type: ignore[arg-type]
-
-
 async def test_acceptance_of_alarp_without_rationale_is_refused_in_the_domains_words(
     admin: RegisterService, reviewer: RegisterService
 ) -> None:
@@ -35,7 +29,7 @@ async def test_acceptance_of_alarp_without_rationale_is_refused_in_the_domains_w
     admin.edit("HZ-002", h.revision, {"rationale": ""})
     app = RiseguardApp(reviewer)
     async with app.run_test(size=(80, 24)) as pilot:
-        await open_review(pilot, app)
+        await press_settled(pilot, "2")  # the review screen
         cursor_to(app, "HZ-002")
         await pilot.press("a")
         await settle(pilot)
@@ -54,7 +48,7 @@ async def test_nobody_signs_their_own_change(admin: RegisterService) -> None:
     admin.edit("HZ-006", h.revision, {"harm": "burns on touching the control unit"})
     app = RiseguardApp(admin)
     async with app.run_test(size=(80, 24)) as pilot:
-        await open_review(pilot, app)
+        await press_settled(pilot, "2")  # the review screen
         cursor_to(app, "HZ-006")
         await pilot.press("v")
         await settle(pilot)
@@ -69,7 +63,7 @@ async def test_a_review_signature_leaves_pending_and_shows_in_the_history(
 ) -> None:
     app = RiseguardApp(reviewer)
     async with app.run_test(size=(80, 24)) as pilot:
-        await open_review(pilot, app)
+        await press_settled(pilot, "2")  # the review screen
         pending = [str(v) for v in app.query_one("#review-table", DataTable).get_column("id")]
         assert "HZ-001" in pending
         cursor_to(app, "HZ-001")
