@@ -7,9 +7,9 @@ engines (`hazards.persistence`) and keeps its own Alembic scripts and version ta
 
 from __future__ import annotations
 
+import functools
 import json
 from pathlib import Path
-from typing import Any
 
 from alembic import command
 from alembic.config import Config
@@ -21,6 +21,7 @@ from sqlalchemy.engine import Connection
 from sqlalchemy.orm import DeclarativeBase, Mapped, Session, mapped_column
 
 from hazards.persistence import write_engine
+from hazards.repository import canonical
 from safetycase.evidence import (
     CycleEntry,
     Details,
@@ -87,10 +88,6 @@ class TemperatureRow(Base):
     data: Mapped[str] = mapped_column(Text)
 
 
-def _dump(data: Any) -> str:
-    return json.dumps(data, sort_keys=True, ensure_ascii=False, separators=(",", ":"))
-
-
 def _alembic_config(connection: Connection) -> Config:
     """Alembic configured in code: this package's scripts and version table, a live connection."""
     config = Config()
@@ -99,12 +96,18 @@ def _alembic_config(connection: Connection) -> Config:
     return config
 
 
+@functools.cache
+def _script_heads() -> frozenset[str]:
+    """The newest migration(s) of the evidence tables, read from the scripts once per process."""
+    return frozenset(ScriptDirectory(str(MIGRATIONS)).get_heads())
+
+
 def schema_is_current(engine: Engine) -> bool:
     """Whether the evidence tables exist at the newest migration."""
     with engine.connect() as conn:
         context = MigrationContext.configure(conn, opts={"version_table": VERSION_TABLE})
         current = context.get_current_heads()
-    return set(current) == set(ScriptDirectory(str(MIGRATIONS)).get_heads())
+    return set(current) == _script_heads()
 
 
 def migrate(engine: Engine) -> None:
@@ -177,14 +180,14 @@ class EvidenceStore:
                 result=result.value,
                 software_version=draft.software_version,
                 config_hash=draft.config_hash,
-                safety_functions=_dump(list(draft.safety_functions)),
-                hazards=_dump(list(draft.hazards)),
-                controls=_dump(list(draft.controls)),
+                safety_functions=canonical(list(draft.safety_functions)),
+                hazards=canonical(list(draft.hazards)),
+                controls=canonical(list(draft.controls)),
                 source=source,
                 observed_at=draft.observed_at,
                 recorded_by=user,
                 recorded_at=at,
-                details=_dump(head),
+                details=canonical(head),
             )
         )
         self.session.flush()
@@ -201,7 +204,9 @@ class EvidenceStore:
     def add_cycle(self, evidence_id: str, cycle: CycleEntry) -> None:
         """Store one cycle of a campaign."""
         self.session.add(
-            CycleRow(evidence_id=evidence_id, number=cycle.number, data=_dump(cycle.model_dump()))
+            CycleRow(
+                evidence_id=evidence_id, number=cycle.number, data=canonical(cycle.model_dump())
+            )
         )
         self.session.flush()
 
@@ -220,7 +225,7 @@ class EvidenceStore:
             TemperatureRow(
                 evidence_id=evidence_id,
                 position=int(last or 0) + 1,
-                data=_dump(reading.model_dump()),
+                data=canonical(reading.model_dump()),
             )
         )
         self.session.flush()
@@ -242,9 +247,9 @@ class EvidenceStore:
         """Replace what a record supports."""
         row = self.session.get(EvidenceRow, evidence_id)
         if row is not None:
-            row.safety_functions = _dump(list(safety_functions))
-            row.hazards = _dump(list(hazards))
-            row.controls = _dump(list(controls))
+            row.safety_functions = canonical(list(safety_functions))
+            row.hazards = canonical(list(hazards))
+            row.controls = canonical(list(controls))
             self.session.flush()
 
     def _record(
