@@ -16,10 +16,10 @@ from typing import Annotated, Literal, Self
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from hazards.hazard import HAZARD_ID_PATTERN, SAFETY_FUNCTION_PATTERN
+
 EVIDENCE_ID_PATTERN = r"^EV-[0-9]{4,}$"
 CONTROL_REF_PATTERN = r"^[A-Z][A-Z0-9]*-[0-9]{3,}:C[1-9][0-9]*$"
-SAFETY_FUNCTION_PATTERN = r"^SF-[A-Z0-9]+$"
-HAZARD_ID_PATTERN = r"^[A-Z][A-Z0-9]*-[0-9]{3,}$"
 PAPER_DURABILITY_CYCLES = 150
 
 
