@@ -8,7 +8,6 @@ Bad input raises `InvalidEvidence` naming the file and the record or field; noth
 from __future__ import annotations
 
 import hashlib
-import importlib
 import json
 import math
 from collections.abc import Mapping
@@ -31,7 +30,12 @@ from safetycase.evidence import (
     VerificationDetails,
     running_version,
 )
-from safetycase.evidence_service import EvidenceService, ImportSummary, InvalidEvidence
+from safetycase.evidence_service import (
+    EvidenceService,
+    ImportSummary,
+    InvalidEvidence,
+    validated,
+)
 
 UNSTAMPED = "unstamped"
 
@@ -48,15 +52,6 @@ class Links:
 def _digest(data: Any) -> str:
     canonical = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(canonical.encode()).hexdigest()[:16]
-
-
-def _draft(where: str, **fields: Any) -> EvidenceDraft:
-    try:
-        return EvidenceDraft.model_validate(fields)
-    except ValidationError as exc:
-        first = exc.errors()[0]
-        field = ".".join(str(p) for p in first["loc"])
-        raise InvalidEvidence(f"{where}: {field}: {first['msg']}") from None
 
 
 def journal_url(source: str) -> str:
@@ -165,8 +160,9 @@ def read_journal(
             drafts.append(
                 (
                     campaign_key,
-                    _draft(
-                        where=f"{source}: run {run}",
+                    validated(
+                        EvidenceDraft,
+                        f"{source}: run {run}",
                         title=f"Durability campaign, journal run {run}{faults_note}",
                         details=DurabilityDetails(
                             load_kg=round(first.load_kg or 0.0, 1),
@@ -214,8 +210,9 @@ def read_journal(
             drafts.append(
                 (
                     key,
-                    _draft(
-                        where=f"{source}: run {run}",
+                    validated(
+                        EvidenceDraft,
+                        f"{source}: run {run}",
                         title=f"Temperature log (control unit, drivers L/R/sub), journal run {run}",
                         details=TemperatureDetails(
                             campaign=None, limit_c=temperature_limit_c, readings=tuple(readings)
@@ -306,8 +303,9 @@ def verification_drafts(
         drafts.append(
             (
                 key,
-                _draft(
-                    where=at,
+                validated(
+                    EvidenceDraft,
+                    at,
                     title=f"Verification of {sf}: fault injection against the simulated plant",
                     details=details,
                     software_version=str(rec_version),
@@ -355,8 +353,9 @@ def read_reproduction(
     return [
         (
             key,
-            _draft(
-                where=str(path),
+            validated(
+                EvidenceDraft,
+                str(path),
                 title=f"Trajectory reproduction, {count} trial(s) against {data.get('target', '?')}"
                 f" (limit {limit_pct:g} % of {total:.0f} mm)",
                 details=ReproductionDetails(
@@ -404,15 +403,8 @@ def run_verification(
 ) -> tuple[ImportSummary, dict[str, Any]]:
     """Run the supervisor's verification campaign in-process and import its records."""
     from supervisor.config import SupervisorSettings
+    from supervisor.verify import run_campaign
 
-    try:
-        module = importlib.import_module("supervisor.verify")
-    except ImportError:
-        raise InvalidEvidence(
-            "supervisor.verify is not available in this installation: run "
-            "`riseguard-supervisor verify --json --out FILE` and import FILE"
-        ) from None
-    run_campaign = module.run_campaign
     settings = SupervisorSettings.from_toml(config) if config else SupervisorSettings()
     result: dict[str, Any] = run_campaign(runs=runs, seed=seed, settings=settings)
     drafts = verification_drafts(result, f"verify --runs {runs} --seed {seed}", links)

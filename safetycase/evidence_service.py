@@ -287,7 +287,7 @@ class EvidenceService:
             )
             if store.has_cycle(campaign_id, n):
                 raise InvalidEvidence(f"{campaign_id}: cycle {n} is logged already")
-            cycle = self._model(
+            cycle = validated(
                 CycleEntry,
                 f"{campaign_id} cycle {n}",
                 number=n,
@@ -349,7 +349,7 @@ class EvidenceService:
 
         def work(repo: Repository, store: EvidenceStore) -> Evidence:
             self._kind(store, log_id, TemperatureDetails)
-            reading = self._model(
+            reading = validated(
                 TemperatureReading,
                 f"{log_id} reading",
                 cycle=cycle,
@@ -379,7 +379,7 @@ class EvidenceService:
             old = store.get(evidence_id)
             if old is None:
                 raise NotFound(f"no evidence {evidence_id} in this register")
-            new = self._model(
+            new = validated(
                 EvidenceDraft,
                 evidence_id,
                 **{
@@ -486,9 +486,7 @@ class EvidenceService:
             {"result": record.result.value},
             {"result": result.value, what: data},
         )
-        updated = store.get(evidence_id)
-        assert updated is not None
-        return updated
+        return record.model_copy(update={"result": result})
 
     def _kind(self, store: EvidenceStore, evidence_id: str, kind: type[BaseModel]) -> Evidence:
         record = store.get(evidence_id)
@@ -502,16 +500,17 @@ class EvidenceService:
         return record
 
     def _draft(self, **fields: object) -> EvidenceDraft:
-        return self._model(EvidenceDraft, str(fields.get("title", "evidence")), **fields)
+        return validated(EvidenceDraft, str(fields.get("title", "evidence")), **fields)
 
-    @staticmethod
-    def _model(model: type[M], what: str, **fields: object) -> M:
-        try:
-            return model.model_validate(fields)
-        except ValidationError as exc:
-            first = exc.errors()[0]
-            where = ".".join(str(p) for p in first["loc"])
-            raise InvalidEvidence(f"{what}: {where}: {first['msg']}") from None
+
+def validated(model: type[M], what: str, /, **fields: object) -> M:
+    """The model built from `fields`, or InvalidEvidence naming `what`, the field and the fault."""
+    try:
+        return model.model_validate(fields)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        where = ".".join(str(p) for p in first["loc"])
+        raise InvalidEvidence(f"{what}: {where}: {first['msg']}") from None
 
 
 def _merge(old: tuple[str, ...], new: Iterable[str]) -> tuple[str, ...]:
