@@ -7,7 +7,6 @@ Progress bars go to stderr; tables and JSON to stdout.
 from __future__ import annotations
 
 import json
-import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -17,7 +16,6 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from device.atomic_write import temporary_sibling
 from device.eligibility import (
     EligibilityOptions,
     EligibilityResult,
@@ -33,6 +31,7 @@ from device.eligibility import (
 )
 from device.geometry import Geometry, GeometryError
 from device.segments import Sex
+from safetycase.cli.plan import text_writer, write_all
 
 EXIT_BAD_INPUT = 2
 _PROGRESS_FROM = 50  # people; shorter runs get no progress bar
@@ -47,23 +46,6 @@ def register(app: typer.Typer) -> None:
 def _fail(command: str, message: str) -> typer.Exit:
     typer.echo(f"riseguard {command}: error: {message}", err=True)
     return typer.Exit(EXIT_BAD_INPUT)
-
-
-def _write_all(outputs: list[tuple[Path, Callable[[Path], None]]]) -> None:
-    """Write every output to a temporary sibling, then rename them all (all or nothing)."""
-    staged: list[tuple[Path, Path]] = []
-    try:
-        for final, write in outputs:
-            if final.exists() and final.is_dir():
-                raise OSError(21, "is a directory", str(final))
-            tmp = temporary_sibling(final)
-            staged.append((tmp, final))
-            write(tmp)
-        for tmp, final in staged:
-            os.replace(tmp, final)
-    finally:
-        for tmp, _ in staged:
-            tmp.unlink(missing_ok=True)
 
 
 def _run_with_progress(
@@ -157,12 +139,7 @@ def eligibility(
     results = _run_with_progress(people, options, n_workers)
     outputs: list[tuple[Path, Callable[[Path], None]]] = []
     if out is not None:
-        text = results_csv_text(results)
-
-        def write_csv(tmp: Path) -> None:
-            tmp.write_text(text, encoding="utf-8", newline="")
-
-        outputs.append((out, write_csv))
+        outputs.append((out, text_writer(results_csv_text(results))))
     if plot is not None:
         from safetycase.figures.eligibility import write_eligibility_figure
 
@@ -170,7 +147,7 @@ def eligibility(
         title = f"Eligibility: {source}, {trajectory.value} trajectory"
         outputs.append((plot, lambda tmp: write_eligibility_figure(results, tmp, None, title)))
     try:
-        _write_all(outputs)
+        write_all(outputs)
     except OSError as exc:
         raise _fail("eligibility", f"{exc.filename}: cannot write ({exc.strerror})") from exc
     for line in summary_table(results):
@@ -205,7 +182,7 @@ def evaluate(
         from safetycase.figures.reproduction import write_reproduction_figure
 
         try:
-            _write_all([(plot, lambda tmp: write_reproduction_figure(result, tmp))])
+            write_all([(plot, lambda tmp: write_reproduction_figure(result, tmp))])
         except OSError as exc:
             raise _fail("evaluate", f"{exc.filename}: cannot write ({exc.strerror})") from exc
     if as_json:

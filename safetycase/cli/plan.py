@@ -6,6 +6,7 @@ first limit crossed); 2 bad input (one line naming the file, line and column; no
 
 from __future__ import annotations
 
+import errno
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -110,11 +111,16 @@ def make_plan(
     return Plan(trajectory, geometry, limits, schedule, check_schedule(schedule, geometry, limits))
 
 
-def _write_all(outputs: list[tuple[Path, Callable[[Path], None]]]) -> None:
-    """Render every output to a temporary sibling, then rename them all: all or nothing."""
+def write_all(outputs: list[tuple[Path, Callable[[Path], None]]]) -> None:
+    """Render every output to a temporary sibling, then rename them all: all or nothing.
+
+    An output path that is a folder raises OSError (EISDIR) before anything is renamed.
+    """
     staged: list[tuple[Path, Path]] = []
     try:
         for final, write in outputs:
+            if final.is_dir():
+                raise OSError(errno.EISDIR, "is a directory", str(final))
             tmp = temporary_sibling(final)
             staged.append((tmp, final))
             write(tmp)
@@ -125,7 +131,9 @@ def _write_all(outputs: list[tuple[Path, Callable[[Path], None]]]) -> None:
             tmp.unlink(missing_ok=True)
 
 
-def _text_writer(text: str) -> Callable[[Path], None]:
+def text_writer(text: str) -> Callable[[Path], None]:
+    """A `write_all` writer of UTF-8 text (newlines as given)."""
+
     def write(tmp: Path) -> None:
         tmp.write_text(text, encoding="utf-8", newline="")
 
@@ -141,7 +149,7 @@ def write_plan(
 ) -> list[Path]:
     """Write the schedule (and report, figures, return schedule); return the paths written."""
     outputs: list[tuple[Path, Callable[[Path], None]]] = [
-        (out, _text_writer(schedule_csv_text(result.schedule)))
+        (out, text_writer(schedule_csv_text(result.schedule)))
     ]
     extra: dict[str, Any] = {
         "trajectory": {
@@ -153,7 +161,7 @@ def write_plan(
     if reverse:
         back = result.schedule.reversed()
         back_report = check_schedule(back, result.geometry, result.limits)
-        outputs.append((return_path(out), _text_writer(schedule_csv_text(back))))
+        outputs.append((return_path(out), text_writer(schedule_csv_text(back))))
         extra["return"] = {
             "schedule": str(return_path(out)),
             "feasible": back_report.feasible,
@@ -170,26 +178,25 @@ def write_plan(
         timing = f"speed {result.schedule.speed}, {result.schedule.duration_s:.2f} s"
         title = f"{result.label} ({timing})"
 
-        def figure_writer(kind: str) -> Callable[[Path], None]:
-            def write(tmp: Path) -> None:
-                if kind == "stick":
-                    fig = stick_figure(result.schedule, result.geometry, f"Stick figure: {title}")
-                else:
-                    fig = lengths_figure(
-                        result.schedule, result.geometry, result.report, f"Lengths: {title}"
-                    )
-                save_figure(fig, tmp)
+        def write_stick(tmp: Path) -> None:
+            save_figure(
+                stick_figure(result.schedule, result.geometry, f"Stick figure: {title}"), tmp
+            )
 
-            return write
+        def write_lengths(tmp: Path) -> None:
+            fig = lengths_figure(
+                result.schedule, result.geometry, result.report, f"Lengths: {title}"
+            )
+            save_figure(fig, tmp)
 
-        outputs.append((plot, figure_writer("stick")))
-        outputs.append((lengths_figure_path(plot), figure_writer("lengths")))
+        outputs.append((plot, write_stick))
+        outputs.append((lengths_figure_path(plot), write_lengths))
     if report_file is not None:
         extra["outputs"] = [str(p) for p, _ in outputs] + [str(report_file)]
         text = report_json_text(
             result.report, result.schedule, result.geometry, result.limits, extra
         )
-        outputs.append((report_file, _text_writer(text)))
+        outputs.append((report_file, text_writer(text)))
     paths = [p for p, _ in outputs]
     resolved = [p.resolve() for p in paths]
     if len(set(resolved)) != len(resolved):
@@ -198,7 +205,7 @@ def write_plan(
         if p.exists() and p.is_dir():
             raise PlanInputError(f"{p}: is a directory, expected a file path")
     try:
-        _write_all(outputs)
+        write_all(outputs)
     except OSError as exc:
         raise PlanInputError(f"{exc.filename or out}: cannot write ({exc.strerror})") from exc
     return paths
