@@ -11,16 +11,14 @@ from __future__ import annotations
 
 import base64
 import html
-import os
-import tempfile
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
 from sqlalchemy.engine import make_url
 
+from device.atomic_write import write_atomically, write_text_atomically
 from hazards.audit import AuditReport, utc_now
 from hazards.hazard import Hazard, assess
 from hazards.method import RiskMethod
@@ -35,7 +33,7 @@ from safetycase.gsn import (
     evidence_for_control,
     evidence_for_hazard,
 )
-from safetycase.gsn_export import render_diagram
+from safetycase.gsn_export import DiagramFormat, render_diagram
 
 AuditFormat = Literal["xlsx", "html", "pdf"]
 BAND_FILL = {"low": "C6EFCE", "alarp": "FFEB9C", "intolerable": "FFC7CE"}
@@ -288,12 +286,14 @@ def collect(service: EvidenceService) -> AuditPack:
         rows=tuple((g.kind.value, g.item, g.hazard or "", g.message) for g in gaps),
     )
     counts = case.counts()
+    now = utc_now()
+    url = _safe_url(register.url)
     cover = (
         ("Document", "Audit pack: risk assessment sheets and safety case"),
         ("Device", "Non-wearable sit-to-stand assistance robot (four-bar seat robot)"),
         ("Software version", service.running),
-        ("Generated", f"{utc_now()[:19]}Z by {service.user}"),
-        ("Register", _safe_url(register.url)),
+        ("Generated", f"{now[:19]}Z by {service.user}"),
+        ("Register", url),
         ("Risk method", f"{method.name} — R = {method.formula}"),
         ("Hazards", str(info.hazards)),
         ("Audit chain", ("INTACT — " if audit.intact else "BROKEN — ") + audit.message),
@@ -307,10 +307,10 @@ def collect(service: EvidenceService) -> AuditPack:
         ("Evidence records", str(len(evidence))),
     ) + ((("Note", EXAMPLE_NOTE),) if info.example else ())
     return AuditPack(
-        generated_at=utc_now(),
+        generated_at=now,
         generated_by=service.user,
         software_version=service.running,
-        register_url=_safe_url(register.url),
+        register_url=url,
         method=method,
         example=info.example,
         audit=audit,
@@ -335,20 +335,6 @@ def _evidence_row(e: Evidence) -> tuple[str | int | float | None, ...]:
         e.recorded_by,
         e.recorded_at[:19],
     )
-
-
-@contextmanager
-def _atomic(path: Path) -> Iterator[Path]:
-    """A temporary path next to `path`, renamed onto it only if the block succeeds."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 # --- XLSX --------------------------------------------------------------------------------
@@ -419,8 +405,7 @@ def write_xlsx(pack: AuditPack, path: Path, diagram_png: Path) -> None:
     scale = min(1.0, 1400 / max(image.width, 1))
     image.width, image.height = int(image.width * scale), int(image.height * scale)
     ws.add_image(image, "A3")
-    with _atomic(path) as tmp:
-        wb.save(tmp)
+    write_atomically(path, wb.save)
 
 
 # --- HTML --------------------------------------------------------------------------------
@@ -484,8 +469,7 @@ def write_html(pack: AuditPack, path: Path, diagram_svg: Path) -> None:
         f'<img alt="safety case diagram" src="data:image/svg+xml;base64,{svg}"></div>'
         "</body></html>\n"
     )
-    with _atomic(path) as tmp:
-        tmp.write_text(doc, encoding="utf-8")
+    write_text_atomically(path, doc)
 
 
 # --- PDF ---------------------------------------------------------------------------------
@@ -501,6 +485,11 @@ def _wrap_cell(value: object, width: int) -> str:
 
 def write_pdf(pack: AuditPack, path: Path, diagram_png: Path) -> None:
     """The pack as a PDF drawn with matplotlib (A4 landscape pages)."""
+    write_atomically(path, lambda tmp: _draw_pdf(pack, tmp, diagram_png))
+
+
+def _draw_pdf(pack: AuditPack, path: Path, diagram_png: Path) -> None:
+    """Draw the PDF pages into `path` (cover, tables in chunks of rows, the diagram)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -508,7 +497,7 @@ def write_pdf(pack: AuditPack, path: Path, diagram_png: Path) -> None:
     from matplotlib.backends.backend_pdf import PdfPages
 
     page = (11.69, 8.27)
-    with _atomic(path) as tmp, PdfPages(tmp) as pdf:
+    with PdfPages(path) as pdf:
         fig = plt.figure(figsize=page)
         fig.text(0.06, 0.9, "riseguard audit pack", fontsize=22, weight="bold")
         y = 0.82
@@ -583,6 +572,15 @@ def write_pdf(pack: AuditPack, path: Path, diagram_png: Path) -> None:
 # --- the export --------------------------------------------------------------------------
 
 
+def _write_diagram(case: SafetyCase, path: Path, fmt: DiagramFormat) -> None:
+    """Draw the safety-case diagram into `path`, whole or not at all."""
+
+    def draw(tmp: Path) -> None:
+        render_diagram(case, tmp, fmt)
+
+    write_atomically(path, draw)
+
+
 def export_audit(
     service: EvidenceService, out_dir: Path, formats: Sequence[AuditFormat] = ("xlsx",)
 ) -> list[Path]:
@@ -591,12 +589,10 @@ def export_audit(
     out_dir.mkdir(parents=True, exist_ok=True)
     png = out_dir / "safety-case.png"
     svg = out_dir / "safety-case.svg"
-    with _atomic(png) as tmp_png:
-        render_diagram(pack.case, tmp_png, "png")
+    _write_diagram(pack.case, png, "png")
     written = [png]
     if "html" in formats:
-        with _atomic(svg) as tmp_svg:
-            render_diagram(pack.case, tmp_svg, "svg")
+        _write_diagram(pack.case, svg, "svg")
         written.append(svg)
     for fmt in dict.fromkeys(formats):
         target = out_dir / f"audit-pack.{fmt}"
