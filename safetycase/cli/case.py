@@ -13,8 +13,8 @@ from typing import Annotated, Literal
 
 import typer
 
-from safetycase.cli.evidence import EXIT_BAD_INPUT, errors, fail, open_service
-from safetycase.cli.register import DbOption, UserOption
+from safetycase.cli.evidence import errors, open_service
+from safetycase.cli.register import EXIT_BAD_INPUT, DbOption, UserOption, fail
 from safetycase.gsn import GsnType, SafetyCase, Support
 
 case_app = typer.Typer(help="The safety case (GSN): show it, list its gaps, export it.")

@@ -11,12 +11,20 @@ import json
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated, NoReturn
+from typing import Annotated
 
 import typer
 
 from hazards.errors import RegisterError, StorageError
-from safetycase.cli.register import DbOption, UserOption
+from safetycase.cli.register import (
+    EXIT_BAD_INPUT,
+    EXIT_REFUSED,
+    EXIT_STORAGE,
+    DbOption,
+    UserOption,
+    fail,
+    note_if_created,
+)
 from safetycase.evidence import (
     DocumentType,
     DurabilityCriteria,
@@ -25,8 +33,6 @@ from safetycase.evidence import (
     Result,
 )
 from safetycase.evidence_service import EvidenceService, InvalidEvidence, open_evidence
-
-EXIT_REFUSED, EXIT_BAD_INPUT, EXIT_STORAGE = 1, 2, 4
 
 evidence_app = typer.Typer(help="Evidence: durability, temperatures, verification runs, documents.")
 
@@ -48,12 +54,6 @@ def register(app: typer.Typer) -> None:
     app.add_typer(evidence_app, name="evidence")
 
 
-def fail(message: str, code: int) -> NoReturn:
-    """Print one error line and exit with the code."""
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(code)
-
-
 @contextmanager
 def errors() -> Iterator[None]:
     """Turn refusals into one-line messages and the register's exit codes."""
@@ -70,12 +70,7 @@ def errors() -> Iterator[None]:
 def open_service(db: str | None, user: str | None) -> EvidenceService:
     """The evidence service of the register at `db`, acting as `user` (created seeded if new)."""
     service = open_evidence(db, user)
-    if service.register.created:
-        typer.echo(
-            f"note: no register at {service.url}: created one seeded with the example register "
-            f"({service.user} is admin)",
-            err=True,
-        )
+    note_if_created(service.register)
     return service
 
 

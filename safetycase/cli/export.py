@@ -12,8 +12,8 @@ from typing import Annotated
 
 import typer
 
-from safetycase.cli.evidence import EXIT_BAD_INPUT, errors, fail, open_service
-from safetycase.cli.register import DbOption, UserOption
+from safetycase.cli.evidence import errors, open_service
+from safetycase.cli.register import EXIT_BAD_INPUT, DbOption, UserOption, fail
 
 export_app = typer.Typer(help="Exports for auditors.")
 

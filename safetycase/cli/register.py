@@ -37,22 +37,13 @@ from hazards.repository import HazardFilter
 from hazards.roles import Role
 from hazards.seed import EXAMPLE_NOTE
 from hazards.service import RegisterService, init_register, open_register
+from safetycase.cli.tui import TuiDb, TuiUser
 
 EXIT_REFUSED, EXIT_BAD_INPUT, EXIT_BROKEN, EXIT_STORAGE = 1, 2, 3, 4
 
-DbOption = Annotated[
-    str | None,
-    typer.Option(
-        "--db",
-        envvar="RISEGUARD_DB",
-        help="database URL (sqlite:///FILE, postgresql+psycopg://…) or a SQLite file path",
-        show_default="the user data directory's register.db",
-    ),
-]
-UserOption = Annotated[
-    str | None,
-    typer.Option("--user", envvar="RISEGUARD_USER", help="who acts", show_default="the OS login"),
-]
+# The same --db/--user as the main job's, which start-up builds from the light `tui` module.
+DbOption = TuiDb
+UserOption = TuiUser
 RevOption = Annotated[
     int, typer.Option("--rev", min=1, help="the revision you read (see `hazards show`)")
 ]
@@ -70,7 +61,8 @@ def register(app: typer.Typer) -> None:
     app.add_typer(audit_app, name="audit")
 
 
-def _fail(message: str, code: int) -> NoReturn:
+def fail(message: str, code: int) -> NoReturn:
+    """Print one error line and exit with the code."""
     typer.echo(f"error: {message}", err=True)
     raise typer.Exit(code)
 
@@ -83,23 +75,28 @@ def _errors() -> Iterator[None]:
     except InvalidSheet as exc:
         for problem in exc.problems:
             typer.echo(f"error: {problem}", err=True)
-        _fail(str(exc), EXIT_BAD_INPUT)
+        fail(str(exc), EXIT_BAD_INPUT)
     except StorageError as exc:
-        _fail(str(exc), EXIT_STORAGE)
+        fail(str(exc), EXIT_STORAGE)
     except MethodError as exc:
-        _fail(str(exc), EXIT_BAD_INPUT)
+        fail(str(exc), EXIT_BAD_INPUT)
     except RegisterError as exc:
-        _fail(str(exc), EXIT_REFUSED)
+        fail(str(exc), EXIT_REFUSED)
 
 
-def _open(db: str | None, user: str | None) -> RegisterService:
-    service = open_register(db, user)
+def note_if_created(service: RegisterService) -> None:
+    """Tell (on stderr) that opening the register created it, seeded, with the user as admin."""
     if service.created:
         typer.echo(
             f"note: no register at {service.url}: created one seeded with the example register "
             f"({service.user} is admin)",
             err=True,
         )
+
+
+def _open(db: str | None, user: str | None) -> RegisterService:
+    service = open_register(db, user)
+    note_if_created(service)
     return service
 
 
@@ -114,12 +111,10 @@ def _scores(method: RiskMethod, text: str | None, option: str) -> dict[str, int]
         scale = next((s for s in method.scales if name in (s.column, s.key)), None)
         if not sep or scale is None or not value.strip().lstrip("-").isdigit():
             cols = ",".join(f"{s.column}=N" for s in method.scales)
-            _fail(f"{option} {text}: expected {cols} (scales of {method.id})", EXIT_BAD_INPUT)
+            fail(f"{option} {text}: expected {cols} (scales of {method.id})", EXIT_BAD_INPUT)
         score = int(value)
         if score not in scale.scores:
-            _fail(
-                f"{option}: {scale.column} = {score} is not one of {scale.scores}", EXIT_BAD_INPUT
-            )
+            fail(f"{option}: {scale.column} = {score} is not one of {scale.scores}", EXIT_BAD_INPUT)
         scores[scale.key] = score
     return scores
 
@@ -220,7 +215,7 @@ def list_hazards(
 ) -> None:
     """List hazards with initial and residual R and band, filtered."""
     if band is not None and band not in ("low", "alarp", "intolerable"):
-        _fail(f"--band {band}: expected low, alarp or intolerable", EXIT_BAD_INPUT)
+        fail(f"--band {band}: expected low, alarp or intolerable", EXIT_BAD_INPUT)
     with _errors():
         service = _open(db, user)
         where = HazardFilter(
@@ -329,7 +324,7 @@ def add(
             if draft.residual is not None:
                 method.check(draft.residual.scores, "--residual")
         except ValueError as exc:
-            _fail(_first_line(exc), EXIT_BAD_INPUT)
+            fail(_first_line(exc), EXIT_BAD_INPUT)
         created = service.add(draft)
         typer.echo(f"added {created.id} revision {created.revision}")
 
@@ -372,7 +367,7 @@ def edit(
         if v is not None
     }
     if not changes:
-        _fail("nothing to change: give at least one of --title, --hazard, …", EXIT_BAD_INPUT)
+        fail("nothing to change: give at least one of --title, --hazard, …", EXIT_BAD_INPUT)
     _write(db, user, lambda s: s.edit(hazard_id, rev, changes))
 
 
@@ -393,7 +388,7 @@ def score(
 ) -> None:
     """Change initial and/or residual scores (unnamed scales keep their value)."""
     if not initial and not residual:
-        _fail("nothing to score: give --initial and/or --residual", EXIT_BAD_INPUT)
+        fail("nothing to score: give --initial and/or --residual", EXIT_BAD_INPUT)
     with _errors():
         service = _open(db, user)
         first = _scores(service.method, initial, "--initial")
@@ -422,7 +417,7 @@ def control(
     try:
         measure = Control(step=step, description=text, safety_function=sf, verification=evidence)
     except ValueError as exc:
-        _fail(f"--sf {sf}: expected a safety function ID like SF-SYNC ({_first_line(exc)})", 2)
+        fail(f"--sf {sf}: expected a safety function ID like SF-SYNC ({_first_line(exc)})", 2)
     _write(db, user, lambda s: s.add_control(hazard_id, rev, measure))
 
 
@@ -439,7 +434,7 @@ def review(
 ) -> None:
     """Sign a review of revision --rev (never of your own change)."""
     if changes_requested and not comment.strip():
-        _fail("--changes-requested: say what should change with --comment", EXIT_BAD_INPUT)
+        fail("--changes-requested: say what should change with --comment", EXIT_BAD_INPUT)
     meaning: Literal["reviewed", "changes-requested"] = (
         "changes-requested" if changes_requested else "reviewed"
     )
@@ -485,7 +480,7 @@ def export(
         data = _open(db, user).export(fmt)
     if out is None:
         if fmt == "xlsx" and sys.stdout.isatty():
-            _fail("--format xlsx is binary: give --out FILE", EXIT_BAD_INPUT)
+            fail("--format xlsx is binary: give --out FILE", EXIT_BAD_INPUT)
         sys.stdout.buffer.write(data)
         sys.stdout.buffer.flush()
         return
@@ -495,7 +490,7 @@ def export(
         tmp.replace(out)
     except OSError as exc:
         tmp.unlink(missing_ok=True)
-        _fail(f"--out {out}: cannot write ({exc.strerror})", EXIT_BAD_INPUT)
+        fail(f"--out {out}: cannot write ({exc.strerror})", EXIT_BAD_INPUT)
     typer.echo(f"wrote {out} ({len(data)} bytes)", err=True)
 
 
@@ -532,7 +527,7 @@ def verify(db: DbOption = None, user: UserOption = None) -> None:
     with _errors():
         report = _open(db, user).verify_audit()
     if not report.intact:
-        _fail(report.message, EXIT_BROKEN)
+        fail(report.message, EXIT_BROKEN)
     typer.echo(report.message)
 
 
