@@ -50,18 +50,20 @@ def find_gaps(
     """Every gap of the register and its evidence, hazard by hazard, then evidence by evidence."""
     rows: list[Gap] = []
     used: set[str] = set()
+
+    def add(kind: GapKind, item: str, hazard: str | None, message: str) -> None:
+        rows.append(Gap(kind=kind, item=item, hazard=hazard, message=message))
+
     known: dict[str, Hazard] = {h.id: h for h in hazards}
     for hazard in hazards:
         assessment = assess(hazard, method)
         final = assessment.residual or assessment.initial
         if not hazard.controls:
-            rows.append(
-                Gap(
-                    kind=GapKind.HAZARD_WITHOUT_CONTROLS,
-                    item=hazard.id,
-                    hazard=hazard.id,
-                    message=f"{hazard.id} has no risk control measure (R={final.risk})",
-                )
+            add(
+                GapKind.HAZARD_WITHOUT_CONTROLS,
+                hazard.id,
+                hazard.id,
+                f"{hazard.id} has no risk control measure (R={final.risk})",
             )
         for index, control in enumerate(hazard.controls, start=1):
             ref = control_ref(hazard.id, index)
@@ -80,94 +82,76 @@ def find_gaps(
                     + ", ".join(f"{r.id} {'stale' if r.stale else r.result.value}" for r in records)
                     + ")"
                 )
-            rows.append(
-                Gap(
-                    kind=GapKind.CONTROL_WITHOUT_EVIDENCE,
-                    item=ref,
-                    hazard=hazard.id,
-                    message=f"{ref} ({control.step.value}): {how}",
-                )
+            add(
+                GapKind.CONTROL_WITHOUT_EVIDENCE,
+                ref,
+                hazard.id,
+                f"{ref} ({control.step.value}): {how}",
             )
         if final.band == "alarp" and not hazard.rationale.strip():
-            rows.append(
-                Gap(
-                    kind=GapKind.ALARP_WITHOUT_RATIONALE,
-                    item=hazard.id,
-                    hazard=hazard.id,
-                    message=f"{hazard.id}: R={final.risk} is ALARP but has no ALARP rationale",
-                )
+            add(
+                GapKind.ALARP_WITHOUT_RATIONALE,
+                hazard.id,
+                hazard.id,
+                f"{hazard.id}: R={final.risk} is ALARP but has no ALARP rationale",
             )
         if final.band == "intolerable":
-            rows.append(
-                Gap(
-                    kind=GapKind.INTOLERABLE_RESIDUAL,
-                    item=hazard.id,
-                    hazard=hazard.id,
-                    message=f"{hazard.id}: R={final.risk} is intolerable: reduce it",
-                )
+            add(
+                GapKind.INTOLERABLE_RESIDUAL,
+                hazard.id,
+                hazard.id,
+                f"{hazard.id}: R={final.risk} is intolerable: reduce it",
             )
         if current_acceptance(hazard) is None:
-            rows.append(
-                Gap(
-                    kind=GapKind.UNSIGNED_ACCEPTANCE,
-                    item=hazard.id,
-                    hazard=hazard.id,
-                    message=f"{hazard.id} revision {hazard.revision} is {hazard.status.value}: "
-                    f"no signed acceptance",
-                )
+            add(
+                GapKind.UNSIGNED_ACCEPTANCE,
+                hazard.id,
+                hazard.id,
+                f"{hazard.id} revision {hazard.revision} is {hazard.status.value}: "
+                f"no signed acceptance",
             )
         used.update(e.id for e in evidence if hazard.id in e.hazards)
     for record in evidence:
         for ref in record.controls:
             hid, index = parse_control_ref(ref)
             if hid not in known or index > len(known[hid].controls):
-                rows.append(
-                    Gap(
-                        kind=GapKind.BROKEN_LINK,
-                        item=record.id,
-                        hazard=hid if hid in known else None,
-                        message=f"{record.id} supports {ref}, which is not in the register",
-                    )
+                add(
+                    GapKind.BROKEN_LINK,
+                    record.id,
+                    hid if hid in known else None,
+                    f"{record.id} supports {ref}, which is not in the register",
                 )
         for hid in record.hazards:
             if hid not in known:
-                rows.append(
-                    Gap(
-                        kind=GapKind.BROKEN_LINK,
-                        item=record.id,
-                        hazard=None,
-                        message=f"{record.id} supports {hid}, which is not in the register",
-                    )
+                add(
+                    GapKind.BROKEN_LINK,
+                    record.id,
+                    None,
+                    f"{record.id} supports {hid}, which is not in the register",
                 )
         if record.result is Result.FAIL:
-            rows.append(
-                Gap(
-                    kind=GapKind.EVIDENCE_FAILING,
-                    item=record.id,
-                    hazard=None,
-                    message=f"{record.id} ({record.kind.value}) fails: {record.summary()}",
-                )
+            add(
+                GapKind.EVIDENCE_FAILING,
+                record.id,
+                None,
+                f"{record.id} ({record.kind.value}) fails: {record.summary()}",
             )
         elif record.id not in used:
             continue  # stale or open evidence that nothing relies on is not a gap
         elif record.stale:
-            rows.append(
-                Gap(
-                    kind=GapKind.EVIDENCE_STALE,
-                    item=record.id,
-                    hazard=None,
-                    message=f"{record.id} ({record.kind.value}) is from version "
-                    f"{record.software_version}: repeat it on this version",
-                )
+            add(
+                GapKind.EVIDENCE_STALE,
+                record.id,
+                None,
+                f"{record.id} ({record.kind.value}) is from version "
+                f"{record.software_version}: repeat it on this version",
             )
         elif record.result is Result.OPEN:
-            rows.append(
-                Gap(
-                    kind=GapKind.EVIDENCE_OPEN,
-                    item=record.id,
-                    hazard=None,
-                    message=f"{record.id} ({record.kind.value}) is under way: {record.summary()}",
-                )
+            add(
+                GapKind.EVIDENCE_OPEN,
+                record.id,
+                None,
+                f"{record.id} ({record.kind.value}) is under way: {record.summary()}",
             )
     return rows
 

@@ -187,17 +187,18 @@ def build_safety_case(
     def solution(record: Evidence) -> str:
         node_id = f"Sn-{record.id}"
         if node_id not in solutions:
+            how = _solution_support(record)
             mark = {
                 Support.FAILING: " [FAIL]",
                 Support.STALE: f" [STALE: v{record.software_version}]",
                 Support.OPEN: " [OPEN]",
-            }.get(_solution_support(record), "")
+            }.get(how, "")
             solutions[node_id] = GsnNode(
                 id=node_id,
                 type=GsnType.SOLUTION,
                 text=_short(f"{record.id} {record.kind.value}: {record.title} — {record.summary()}")
                 + mark,
-                support=_solution_support(record),
+                support=how,
                 ref=record.id,
             )
         return node_id
@@ -330,8 +331,7 @@ def build_safety_case(
         for child in hnode.supported_by:
             if child in nodes:
                 ordered.append(nodes[child])
-    seen = {n.id for n in ordered}
-    ordered.extend(s for key, s in sorted(solutions.items()) if key not in seen)
+    ordered.extend(s for _, s in sorted(solutions.items()))  # solutions are never in `nodes`
     return SafetyCase(top="G1", nodes=tuple(ordered), software_version=software_version)
 
 
