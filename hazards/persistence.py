@@ -217,11 +217,11 @@ def _alembic_config(connection: Connection) -> Config:
 
 
 @functools.cache
-def _script_heads() -> frozenset[str]:
-    """The newest migration(s) of this package, read from its scripts once per process."""
+def script_heads(migrations: Path = MIGRATIONS) -> frozenset[str]:
+    """The newest migration(s) in an Alembic scripts folder, read once per process and folder."""
     from alembic.script import ScriptDirectory
 
-    return frozenset(ScriptDirectory(str(MIGRATIONS)).get_heads())
+    return frozenset(ScriptDirectory(str(migrations)).get_heads())
 
 
 def schema_is_current(engine: Engine) -> bool:
@@ -231,7 +231,7 @@ def schema_is_current(engine: Engine) -> bool:
     with engine.connect() as conn:
         context = MigrationContext.configure(conn, opts={"version_table": VERSION_TABLE})
         current = context.get_current_heads()
-    return set(current) == _script_heads()
+    return set(current) == script_heads()
 
 
 def migrate(engine: Engine) -> None:

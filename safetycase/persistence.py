@@ -7,20 +7,18 @@ engines (`hazards.persistence`) and keeps its own Alembic scripts and version ta
 
 from __future__ import annotations
 
-import functools
 import json
 from pathlib import Path
 
 from alembic import command
 from alembic.config import Config
 from alembic.runtime.migration import MigrationContext
-from alembic.script import ScriptDirectory
 from pydantic import TypeAdapter
 from sqlalchemy import Engine, ForeignKey, Integer, String, Text, func, select, text
 from sqlalchemy.engine import Connection
 from sqlalchemy.orm import DeclarativeBase, Mapped, Session, mapped_column
 
-from hazards.persistence import write_engine
+from hazards.persistence import script_heads, write_engine
 from hazards.repository import canonical
 from safetycase.evidence import (
     CycleEntry,
@@ -96,18 +94,12 @@ def _alembic_config(connection: Connection) -> Config:
     return config
 
 
-@functools.cache
-def _script_heads() -> frozenset[str]:
-    """The newest migration(s) of the evidence tables, read from the scripts once per process."""
-    return frozenset(ScriptDirectory(str(MIGRATIONS)).get_heads())
-
-
 def schema_is_current(engine: Engine) -> bool:
     """Whether the evidence tables exist at the newest migration."""
     with engine.connect() as conn:
         context = MigrationContext.configure(conn, opts={"version_table": VERSION_TABLE})
         current = context.get_current_heads()
-    return set(current) == _script_heads()
+    return set(current) == script_heads(MIGRATIONS)
 
 
 def migrate(engine: Engine) -> None:
