@@ -69,7 +69,11 @@ class SequenceController:
 
     # ----------------------------------------------------------------- validators
     def refuse_configure(self) -> str | None:
-        """Nothing stops a configure."""
+        """A backend lacking a sensor that a safety function cannot work without (no e-stop
+        input, no measured positions, …): the reasons, so it is never driven blind."""
+        blind = self.sup.monitors.blind_reasons(self.sup.backend.absent_sensors)
+        if blind:
+            return "the backend lacks sensors the safety functions need: " + "; ".join(blind)
         return None
 
     def refuse_energise(self) -> str | None:
@@ -124,7 +128,7 @@ class SequenceController:
             return "no feedback from the drives yet"
         bad = invalid_reading(sup.feedback)
         if bad is not None:
-            return f"the {bad} reads a non-finite value: the positions cannot be trusted"
+            return f"the {bad}: the positions cannot be trusted"
         alarm = self.clear_driver_alarms(allow_cycle=False)
         if alarm:
             return alarm
@@ -194,7 +198,7 @@ class SequenceController:
             return "no feedback from the drives"
         bad = invalid_reading(fb)
         if bad is not None:
-            return f"the {bad} reads a non-finite value: the positions cannot be trusted"
+            return f"the {bad}: the positions cannot be trusted"
         if not sup.monitors.feedback.valid:
             return f"feedback not valid: {sup.monitors.feedback.problem}"
         if fb.estop_pressed:
@@ -430,7 +434,7 @@ class SequenceController:
             raise RecoveryError("no feedback to plan the slow return from")
         bad = invalid_reading(fb)
         if bad is not None:
-            raise RecoveryError(f"the {bad} reads a non-finite value: no path can be planned")
+            raise RecoveryError(f"the {bad}: no path can be planned")
         return plan_recovery(
             self.counts(fb),
             sup.seat_counts,
@@ -468,7 +472,8 @@ class SequenceController:
         rec = sup.statistics.finish_cycle(
             sup.now_s,
             speed=sup.speed,
-            load_kg=fb.seat_load_kg if fb else 0.0,
+            # a cycle runs only with a seat load cell (SF-SEATLOAD refuses configure without)
+            load_kg=fb.seat_load_kg or 0.0 if fb else 0.0,
             completed=completed,
         )
         if rec is not None and sup.journal is not None:

@@ -31,6 +31,9 @@ from device.drive.azd_bus import read_holding, write_holding
 from device.drive.backend import (
     ACTIVE,
     CONTROL_UNIT_TEMPERATURE,
+    ESTOP_INPUT,
+    MAINS_MONITOR,
+    SEAT_LOAD,
     Axis,
     AxisFeedback,
     CommunicationError,
@@ -45,6 +48,9 @@ from device.drive.bus_budget import Transaction
 
 DEFAULT_DEVICE_IDS: Mapping[Axis, int] = {Axis.LEFT: 1, Axis.RIGHT: 2, Axis.SUB: 3}
 _TOWER_SPAN_WORDS = reg.TOWER_SPAN[1] - reg.TOWER_SPAN[0]
+_TOWER_SENSORS = frozenset({SEAT_LOAD, MAINS_MONITOR, ESTOP_INPUT, CONTROL_UNIT_TEMPERATURE})
+"""What the tower I/O board reads: absent when the backend has no tower."""
+
 _AXIS_READS: tuple[tuple[str, int, int], ...] = (
     ("status+alarm", reg.STATUS_SPAN[0], reg.STATUS_SPAN[1] - reg.STATUS_SPAN[0]),
     ("detected position", reg.DETECTED_POSITION, 2),
@@ -92,8 +98,8 @@ class AzdBackend(LifecycleBackend):
 
     @property
     def absent_sensors(self) -> frozenset[str]:
-        """Without a tower I/O board there is no control-unit temperature sensor."""
-        return frozenset({CONTROL_UNIT_TEMPERATURE}) if self.tower_id is None else frozenset()
+        """Without a tower I/O board: no seat load cell, mains, e-stop or control-unit sensor."""
+        return _TOWER_SENSORS if self.tower_id is None else frozenset()
 
     @classmethod
     def serial(
@@ -191,8 +197,11 @@ class AzdBackend(LifecycleBackend):
     def _on_read(self) -> Feedback:
         """Tower inputs, then status, alarm, positions, load factor and temperature per driver."""
         pulse = self.config.limits.pulse_m
-        mains_ok, estop, seat_kg = True, False, 0.0
-        cu_temp: float | None = None  # no tower: the sensor is absent (absent_sensors)
+        # no tower: these sensors are absent (absent_sensors), read as None, never guessed
+        mains_ok: bool | None = None
+        estop: bool | None = None
+        seat_kg: float | None = None
+        cu_temp: float | None = None
         now = time.monotonic() - self._t0
         if self.tower_id is not None:
             lo, hi = reg.TOWER_SPAN
@@ -225,7 +234,7 @@ class AzdBackend(LifecycleBackend):
                 alarm_code=alarm or None,
             )
         self._check_budget()
-        if self.lifecycle is ACTIVE and (not mains_ok or not powered_or_alarmed):
+        if self.lifecycle is ACTIVE and (mains_ok is False or not powered_or_alarmed):
             # The drives lost excitation by themselves (supply loss): keep them de-energised
             # so that nothing re-excites or moves when power returns.
             self._drop_to_inactive()

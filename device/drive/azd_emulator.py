@@ -321,7 +321,8 @@ class AzdEmulator:
                 reg.TOWER_ESTOP if self.plant.estop_pressed else 0
             )
             put(reg.TOWER_STATUS, status)
-            put(reg.TOWER_SEAT_LOAD, round(fb.seat_load_kg * 100.0))
+            kg = fb.seat_load_kg  # the simulated plant always has the load cell
+            put(reg.TOWER_SEAT_LOAD, 0 if kg is None else round(kg * 100.0))
             cu = fb.control_unit_temp_c  # the simulated plant always has the sensor
             put(reg.TOWER_CU_TEMPERATURE, 0 if cu is None else round(cu * 100.0))
             put(reg.TOWER_TIME_MS, round(fb.time_s * 1000.0))

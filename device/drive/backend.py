@@ -138,9 +138,12 @@ class Feedback:
     sub: AxisFeedback
     control_unit_temp_c: float | None
     """None: no control-unit sensor fitted (`DriveBackend.absent_sensors`); never NaN for that."""
-    mains_ok: bool
-    estop_pressed: bool
-    seat_load_kg: float
+    mains_ok: bool | None
+    """None: no mains monitor fitted (`MAINS_MONITOR` absent); never a guessed True."""
+    estop_pressed: bool | None
+    """None: no e-stop input read (`ESTOP_INPUT` absent); never a guessed False."""
+    seat_load_kg: float | None
+    """None: no seat load cell read (`SEAT_LOAD` absent); never a guessed 0 kg."""
 
     def axis(self, axis: Axis) -> AxisFeedback:
         """Feedback of one axis by name."""
@@ -148,8 +151,21 @@ class Feedback:
         return fb
 
 
+# The sensors a backend may lack, by their names in `DriveBackend.absent_sensors`.
 CONTROL_UNIT_TEMPERATURE = "control_unit_temperature"
-"""The name of the control tower's temperature sensor in `DriveBackend.absent_sensors`."""
+"""The control tower's temperature sensor (read as None when absent)."""
+SEAT_LOAD = "seat_load"
+"""The seat's load cell (read as None when absent)."""
+MAINS_MONITOR = "mains_monitor"
+"""The mains-present input (read as None when absent)."""
+ESTOP_INPUT = "estop_input"
+"""The emergency-stop input (read as None when absent)."""
+DRIVER_LOAD = "driver_load_factor"
+"""The drivers' load factor (read as NaN when absent: no driver is asked)."""
+DRIVER_TEMPERATURE = "driver_temperature"
+"""The drivers' temperature (read as NaN when absent)."""
+MEASURED_POSITION = "measured_position"
+"""Positions measured by the drivers; absent, the positions are the commanded counts."""
 
 
 class DriveBackend(ABC):
@@ -167,9 +183,11 @@ class DriveBackend(ABC):
 
     @property
     def absent_sensors(self) -> frozenset[str]:
-        """Sensors this backend has not got (`CONTROL_UNIT_TEMPERATURE`): read as None, not faked.
+        """Sensors this backend has not got (`CONTROL_UNIT_TEMPERATURE`, `SEAT_LOAD`, …).
 
-        The supervisor's monitors that need one say so at configure time.
+        An absent sensor reads as None (NaN for the per-axis values), never as a made-up value.
+        At configure time the supervisor's monitors that need one say so, and a safety function
+        left blind by one refuses the configure.
         """
         return frozenset()
 

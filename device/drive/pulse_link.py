@@ -9,7 +9,8 @@ STATUS carries the counts emitted, the load cell, the e-stop, mains and ALM inpu
 controller's state; its clock gives the time base (offset estimated from the fastest round
 trip, as Klipper does). With an AzdMonitor the axes' positions, load factors, temperatures
 and alarm codes come from the drivers over Modbus (round-robin); without one the position is
-the emitted counts (open loop) and load factor and temperatures are NaN.
+the emitted counts (open loop) and load factor and temperatures are NaN, and the backend
+declares those sensors absent, so the supervisor refuses to configure on it.
 """
 
 from __future__ import annotations
@@ -24,6 +25,9 @@ import serial
 from device.drive.azd_monitor import AzdMonitor
 from device.drive.backend import (
     ACTIVE,
+    DRIVER_LOAD,
+    DRIVER_TEMPERATURE,
+    MEASURED_POSITION,
     Axis,
     AxisFeedback,
     CommunicationError,
@@ -50,6 +54,8 @@ from device.drive.pulse_link_protocol import (
 )
 
 _AXES = (Axis.LEFT, Axis.RIGHT, Axis.SUB)
+_DRIVER_SENSORS = frozenset({DRIVER_LOAD, DRIVER_TEMPERATURE, MEASURED_POSITION})
+"""What only the AZD monitor reads: absent without one."""
 
 
 class PulseLinkBackend(LifecycleBackend):
@@ -86,6 +92,11 @@ class PulseLinkBackend(LifecycleBackend):
         self.rtt_s = math.inf
         self.clock_offset_s = 0.0
         """Controller clock minus host monotonic clock, from the fastest round trip so far."""
+
+    @property
+    def absent_sensors(self) -> frozenset[str]:
+        """Without the Modbus monitor: no load factor, temperature or measured position."""
+        return _DRIVER_SENSORS if self.monitor is None else frozenset()
 
     # --- DriveBackend hooks ---------------------------------------------------------------
     def _on_configure(self, config: DriveConfig) -> None:

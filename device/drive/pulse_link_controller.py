@@ -274,7 +274,7 @@ class ControllerCore:
             emitted_left=self.emitted[0],
             emitted_right=self.emitted[1],
             emitted_sub=self.emitted[2],
-            load_cell_centikg=round(fb.seat_load_kg * 100.0),
+            load_cell_centikg=0 if fb.seat_load_kg is None else round(fb.seat_load_kg * 100.0),
             cu_temp_centic=CU_TEMP_ABSENT
             if fb.control_unit_temp_c is None
             else max(-32767, min(32767, round(fb.control_unit_temp_c * 100.0))),

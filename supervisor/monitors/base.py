@@ -9,8 +9,10 @@ becomes true after its time filter (edges, not levels), and re-arms once the con
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import Enum
+from typing import ClassVar
 
 from device.drive.backend import Feedback
 from supervisor.faults import Detection, Fault, SafetyFunction
@@ -105,6 +107,13 @@ class Monitor:
     def rearm(self) -> None:
         """Forget filter state after an operator reset."""
 
+    needs: ClassVar[Mapping[str, str]] = {}
+    """Sensors without which this safety function is blind: sensor name -> what it cannot see."""
+
     def absent_notes(self, absent: frozenset[str]) -> list[str]:
         """At configure time: what this monitor cannot watch without the `absent` sensors."""
         return []
+
+    def blind_reasons(self, absent: frozenset[str]) -> list[str]:
+        """At configure time: why this safety function cannot work at all (refuses configure)."""
+        return [f"{self.sf.value} {why}" for sensor, why in self.needs.items() if sensor in absent]

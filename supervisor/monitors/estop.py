@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import ClassVar
+
+from device.drive.backend import ESTOP_INPUT
 from supervisor.faults import Detection, Fault, SafetyFunction
 from supervisor.monitors.base import NOTHING, Monitor, TickInputs
 
@@ -10,6 +14,9 @@ class EstopMonitor(Monitor):
     """SF-ESTOP: the emergency-stop input, on its first tick (no filter)."""
 
     sf = SafetyFunction.ESTOP
+    needs: ClassVar[Mapping[str, str]] = {
+        ESTOP_INPUT: ("cannot see the emergency-stop button: no e-stop input is read")
+    }
 
     def __init__(self) -> None:
         self.pressed = False

@@ -34,25 +34,38 @@ class FeedbackRanges:
     """An axis reading must change once its commanded position has moved this far."""
 
 
-def invalid_reading(fb: Feedback) -> str | None:
-    """The first non-finite value of a reading ("left position", …), or None when all are finite.
+_NON_FINITE = "reads a non-finite value"
 
-    Absent sensors are None, not NaN, and are skipped.
+
+def invalid_reading(fb: Feedback) -> str | None:
+    """What is wrong with the first unusable value of a reading ("left position reads a
+    non-finite value", …), or None when every value is usable.
+
+    An absent control-unit sensor is None and skipped. The seat load, mains and e-stop inputs
+    have no optional reading: the supervisor configures only on a backend that has them (their
+    monitors refuse the configure otherwise), so a None there is a reading that went missing.
     """
     if not _isfinite(fb.time_s):
-        return "timestamp"
+        return f"timestamp {_NON_FINITE}"
     for name, a in (("left", fb.left), ("right", fb.right), ("sub", fb.sub)):
         if not _isfinite(a.position_m):
-            return f"{name} position"
+            return f"{name} position {_NON_FINITE}"
         if not _isfinite(a.load_factor_pct):
-            return f"{name} load factor"
+            return f"{name} load factor {_NON_FINITE}"
         if not _isfinite(a.driver_temp_c):
-            return f"{name} driver temperature"
+            return f"{name} driver temperature {_NON_FINITE}"
     cu = fb.control_unit_temp_c
     if cu is not None and not _isfinite(cu):
-        return "control-unit temperature"
-    if not _isfinite(fb.seat_load_kg):
-        return "seat load"
+        return f"control-unit temperature {_NON_FINITE}"
+    kg = fb.seat_load_kg
+    if kg is None:
+        return "seat load is missing from the reading"
+    if not _isfinite(kg):
+        return f"seat load {_NON_FINITE}"
+    if fb.mains_ok is None:
+        return "mains input is missing from the reading"
+    if fb.estop_pressed is None:
+        return "e-stop input is missing from the reading"
     return None
 
 
@@ -79,6 +92,7 @@ class FeedbackMonitor(Monitor):
         mlo, mhi, slo, shi, llo, lhi, tlo, thi, klo, khi = self._bounds
         a, b, c = fb.left, fb.right, fb.sub
         cu = fb.control_unit_temp_c
+        kg = fb.seat_load_kg
         return (
             mlo <= a.position_m <= mhi
             and mlo <= b.position_m <= mhi
@@ -90,7 +104,10 @@ class FeedbackMonitor(Monitor):
             and tlo <= b.driver_temp_c <= thi
             and tlo <= c.driver_temp_c <= thi
             and (cu is None or tlo <= cu <= thi)
-            and klo <= fb.seat_load_kg <= khi
+            and kg is not None
+            and klo <= kg <= khi
+            and fb.mains_ok is not None
+            and fb.estop_pressed is not None
         )
 
     def check(self, x: TickInputs) -> list[Detection]:
@@ -150,7 +167,7 @@ class FeedbackMonitor(Monitor):
         """The first problem of a reading the fast path rejected: (code, message), or None."""
         bad = invalid_reading(fb)
         if bad is not None:
-            return "FEEDBACK_INVALID", f"{bad} reads a non-finite value"
+            return "FEEDBACK_INVALID", bad
         out = self._out_of_range(fb)
         if out is not None:
             return "FEEDBACK_RANGE", out
@@ -178,8 +195,9 @@ class FeedbackMonitor(Monitor):
         cu = fb.control_unit_temp_c
         if cu is not None and not r.temperature_c[0] <= cu <= r.temperature_c[1]:
             return f"control-unit temperature {cu:.1f} °C outside {r.temperature_c}"
-        if not r.seat_load_kg[0] <= fb.seat_load_kg <= r.seat_load_kg[1]:
-            return f"seat load {fb.seat_load_kg:.1f} kg outside {r.seat_load_kg}"
+        kg = fb.seat_load_kg
+        if kg is not None and not r.seat_load_kg[0] <= kg <= r.seat_load_kg[1]:
+            return f"seat load {kg:.1f} kg outside {r.seat_load_kg}"
         return None
 
     def _frozen(self, fb: Feedback, x: TickInputs) -> str | None:
@@ -207,7 +225,7 @@ class FeedbackMonitor(Monitor):
             return "no feedback to check"
         bad = invalid_reading(fb)
         if bad is not None:
-            return f"{bad} still reads a non-finite value"
+            return f"still: {bad}"
         if self.problem is not None:
             return f"feedback still invalid: {self.problem}"
         return None

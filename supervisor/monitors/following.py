@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import ClassVar
+
+from device.drive.backend import MEASURED_POSITION
 from supervisor.config import SupervisorSettings
 from supervisor.faults import Detection, SafetyFunction
 from supervisor.monitors.base import DESCENT, NOTHING, OFF, Monitor, TickInputs, TimeFilter
@@ -11,6 +15,11 @@ class FollowingMonitor(Monitor):
     """SF-FOLLOWING: |commanded − feedback| per axis within floor + |speed| × lag."""
 
     sf = SafetyFunction.FOLLOWING
+    needs: ClassVar[Mapping[str, str]] = {
+        MEASURED_POSITION: (
+            "cannot see a following error: positions are the commanded counts, not measured"
+        )
+    }
 
     def __init__(self, s: SupervisorSettings) -> None:
         c = s.following

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import ClassVar
+
+from device.drive.backend import DRIVER_LOAD
 from supervisor.config import SupervisorSettings
 from supervisor.faults import Detection, Fault, SafetyFunction
 from supervisor.monitors.base import DESCENT, HOLD, NOTHING, OFF, Monitor, TickInputs
@@ -11,6 +15,9 @@ class OverloadMonitor(Monitor):
     """SF-OVERLOAD: warning level, and a full-load timer that expires before the driver's alarm."""
 
     sf = SafetyFunction.OVERLOAD
+    needs: ClassVar[Mapping[str, str]] = {
+        DRIVER_LOAD: ("cannot time an overload: the drivers' load factor is not read")
+    }
 
     def __init__(self, s: SupervisorSettings) -> None:
         c = s.overload

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from device.drive.backend import Feedback
+from collections.abc import Mapping
+from typing import ClassVar
+
+from device.drive.backend import MAINS_MONITOR, Feedback
 from supervisor.config import SupervisorSettings
 from supervisor.faults import Detection, Fault, SafetyFunction
 from supervisor.monitors.base import DESCENT, NOTHING, Monitor, TickInputs
@@ -12,6 +15,9 @@ class PowerLossMonitor(Monitor):
     """SF-POWERLOSS: mains lost (edge), and the descent speed while it lasts."""
 
     sf = SafetyFunction.POWERLOSS
+    needs: ClassVar[Mapping[str, str]] = {
+        MAINS_MONITOR: ("cannot see a supply loss: no mains input is read")
+    }
 
     def __init__(self, s: SupervisorSettings) -> None:
         self.max_descent_m_s = s.power_loss.max_descent_mm_s / 1000.0

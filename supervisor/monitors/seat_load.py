@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from device.drive.backend import Feedback
+from collections.abc import Mapping
+from typing import ClassVar
+
+from device.drive.backend import SEAT_LOAD, Feedback
 from supervisor.config import SupervisorSettings
 from supervisor.faults import Detection, Fault, SafetyFunction
 from supervisor.monitors.base import HOLD, MOVING, NOTHING, Monitor, TickInputs, TimeFilter
@@ -12,6 +15,9 @@ class SeatLoadMonitor(Monitor):
     """SF-SEATLOAD: during motion and hold the seat load stays under the design limit."""
 
     sf = SafetyFunction.SEATLOAD
+    needs: ClassVar[Mapping[str, str]] = {
+        SEAT_LOAD: ("cannot tell whether a user is on the seat: no seat load cell is read")
+    }
 
     def __init__(self, s: SupervisorSettings) -> None:
         self.c = s.seat_load
@@ -20,15 +26,18 @@ class SeatLoadMonitor(Monitor):
     def start_problem(self, fb: Feedback) -> tuple[str, str] | None:
         """Before `stand`: (code, reason) when no user is present or the seat is overloaded."""
         c = self.c
-        if fb.seat_load_kg < c.present_kg:
+        kg = fb.seat_load_kg
+        if kg is None:
+            return ("SEAT_NO_USER", "no seat load reading: a user on the seat cannot be confirmed")
+        if kg < c.present_kg:
             return (
                 "SEAT_NO_USER",
-                f"no user on the seat ({fb.seat_load_kg:.1f} kg, need {c.present_kg:.1f} kg)",
+                f"no user on the seat ({kg:.1f} kg, need {c.present_kg:.1f} kg)",
             )
-        if fb.seat_load_kg > c.max_kg:
+        if kg > c.max_kg:
             return (
                 "SEAT_OVERLOAD",
-                f"seat load {fb.seat_load_kg:.1f} kg above the {c.max_kg:.0f} kg design limit",
+                f"seat load {kg:.1f} kg above the {c.max_kg:.0f} kg design limit",
             )
         return None
 
@@ -38,7 +47,10 @@ class SeatLoadMonitor(Monitor):
         if fb is None or x.recovering or (x.phase is not MOVING and x.phase is not HOLD):
             self.over.reset()
             return NOTHING
-        over = fb.seat_load_kg > self.c.max_kg
+        kg = fb.seat_load_kg
+        if kg is None:  # SF-FEEDBACK stops on a missing reading in this tick
+            return NOTHING
+        over = kg > self.c.max_kg
         if not over and self.over.since is None:
             self.over.fired = False
             return NOTHING  # the common case: under the limit, the filter idle
@@ -46,8 +58,8 @@ class SeatLoadMonitor(Monitor):
             return [
                 Detection(
                     "SEAT_OVERLOAD",
-                    f"seat load {fb.seat_load_kg:.1f} kg above the {self.c.max_kg:.0f} kg limit",
-                    fb.seat_load_kg,
+                    f"seat load {kg:.1f} kg above the {self.c.max_kg:.0f} kg limit",
+                    kg,
                     self.c.max_kg,
                 )
             ]
@@ -57,6 +69,8 @@ class SeatLoadMonitor(Monitor):
         fb = x.feedback
         if fb is None:
             return "no feedback to read the seat load"
+        if fb.seat_load_kg is None:
+            return "no seat load reading"
         if fb.seat_load_kg > self.c.max_kg:
             return f"seat load still {fb.seat_load_kg:.1f} kg"
         return None

@@ -84,6 +84,10 @@ class SafetyMonitors:
         """At configure time: what each monitor cannot watch without the absent sensors."""
         return [note for m in self.all for note in m.absent_notes(absent)]
 
+    def blind_reasons(self, absent: frozenset[str]) -> list[str]:
+        """At configure time: each safety function that an absent sensor leaves blind, and why."""
+        return [reason for m in self.all for reason in m.blind_reasons(absent)]
+
     def rearm(self) -> None:
         """After an operator reset: forget filters so a persisting cause trips again."""
         for m in self.all:

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Mapping
+from typing import ClassVar
 
+from device.drive.backend import MEASURED_POSITION
 from supervisor.config import SupervisorSettings
 from supervisor.faults import Detection, Fault, SafetyFunction
 from supervisor.monitors.base import DESCENT, NOTHING, OFF, Monitor, TickInputs, TimeFilter
@@ -14,6 +17,11 @@ class SyncMonitor(Monitor):
     """SF-SYNC: left/right error (against the commanded difference), its rate, a locked tier."""
 
     sf = SafetyFunction.SYNC
+    needs: ClassVar[Mapping[str, str]] = {
+        MEASURED_POSITION: (
+            "cannot see a left/right mismatch: positions are the commanded counts, not measured"
+        )
+    }
 
     def __init__(self, s: SupervisorSettings, period_s: float = 0.01) -> None:
         c = s.sync

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from device.drive.backend import CONTROL_UNIT_TEMPERATURE, Feedback
+from collections.abc import Mapping
+from typing import ClassVar
+
+from device.drive.backend import CONTROL_UNIT_TEMPERATURE, DRIVER_TEMPERATURE, Feedback
 from supervisor.config import SupervisorSettings
 from supervisor.faults import Detection, Fault, SafetyFunction
 from supervisor.monitors.base import NOTHING, Monitor, TickInputs, TimeFilter
@@ -12,6 +15,9 @@ class ThermalMonitor(Monitor):
     """SF-THERMAL: drivers and control unit against warning and stop limits, with a filter."""
 
     sf = SafetyFunction.THERMAL
+    needs: ClassVar[Mapping[str, str]] = {
+        DRIVER_TEMPERATURE: ("cannot see the drivers heat: their temperature is not read")
+    }
 
     def __init__(self, s: SupervisorSettings) -> None:
         self.c = s.thermal

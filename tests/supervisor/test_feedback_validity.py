@@ -10,14 +10,28 @@ import pytest
 
 from device.drive.azd import AzdBackend
 from device.drive.azd_emulator import AzdEmulator
-from device.drive.backend import CONTROL_UNIT_TEMPERATURE, AxisFeedback, DriveConfig, Feedback
+from device.drive.backend import (
+    CONTROL_UNIT_TEMPERATURE,
+    DRIVER_LOAD,
+    DRIVER_TEMPERATURE,
+    ESTOP_INPUT,
+    MAINS_MONITOR,
+    MEASURED_POSITION,
+    SEAT_LOAD,
+    AxisFeedback,
+    DriveConfig,
+    Feedback,
+)
+from device.drive.pulse_link import PulseLinkBackend
+from device.drive.pulse_link_emulator import PulseLinkEmulator
 from device.drive.simulated import SimulatedPlant
 from device.model.geometry import Geometry
 from device.model.limits import ActuatorLimits
 from supervisor.chart_names import StateId
 from supervisor.faults import SafetyFunction
 from supervisor.loop import ClockMode, Supervisor
-from supervisor.monitors import FeedbackMonitor, Phase, TickInputs
+from supervisor.monitors import FeedbackMonitor, Phase, ThermalMonitor, TickInputs
+from supervisor.monitors.feedback import invalid_reading
 from tests.supervisor.conftest import fast_settings, run_until, state
 
 SimFactory = Callable[..., tuple[Supervisor, SimulatedPlant]]
@@ -118,25 +132,90 @@ def test_nan_seat_load_reading_is_a_fault(sim: SimFactory) -> None:
     assert "seat load" in sup.active_faults[0].message
 
 
-def test_an_azd_without_tower_reports_the_control_unit_sensor_absent() -> None:
-    """No tower I/O board: the control-unit temperature is None (not NaN), said at configure."""
+def test_an_azd_without_tower_invents_no_reading_and_is_refused_at_configure() -> None:
+    """No tower I/O board: seat load, mains and e-stop read None (not 0 kg, "on", "released"),
+    and the supervisor will not configure on it, naming each safety function left blind."""
     config = DriveConfig(Geometry(), ActuatorLimits())
     plant = SimulatedPlant(seat_load_kg=10.0)
     emulator = AzdEmulator(plant=plant, config=config).start()
     backend = AzdBackend.rtu_over_tcp("127.0.0.1", emulator.port, timeout_s=0.5, tower_id=None)
     try:
-        assert backend.absent_sensors == {CONTROL_UNIT_TEMPERATURE}
+        assert backend.absent_sensors == {
+            CONTROL_UNIT_TEMPERATURE,
+            SEAT_LOAD,
+            MAINS_MONITOR,
+            ESTOP_INPUT,
+        }
         sup = Supervisor(backend, settings=fast_settings(), clock=ClockMode.VIRTUAL)
-        assert sup.execute("configure").ok
-        assert [w.code for w in sup.warnings] == ["SENSOR_ABSENT"]
-        assert "SF-THERMAL watches the drivers only" in sup.warnings[0].message
-        sup.tick()
-        assert sup.feedback is not None and sup.feedback.control_unit_temp_c is None
-        assert sup.snapshot().temperatures_c.control_unit is None
-        assert not sup.active_faults  # an absent sensor is no invalid reading
+        refused = sup.execute("configure")
+        assert not refused.ok
+        reason = str(refused.reason)
+        for sf in ("SF-ESTOP", "SF-POWERLOSS", "SF-SEATLOAD"):
+            assert sf in reason
+        assert state(sup) == StateId.UNCONFIGURED
+        backend.configure(config)
+        fb = backend.read()
+        assert (fb.seat_load_kg, fb.mains_ok, fb.estop_pressed) == (None, None, None)
+        assert fb.control_unit_temp_c is None
+        assert invalid_reading(fb) == "seat load is missing from the reading"
     finally:
         backend.close()
         emulator.stop()
+
+
+def test_an_azd_with_its_tower_reports_every_sensor() -> None:
+    """With the tower the same backend configures, and its readings pass SF-FEEDBACK."""
+    config = DriveConfig(Geometry(), ActuatorLimits())
+    plant = SimulatedPlant(seat_load_kg=10.0)
+    emulator = AzdEmulator(plant=plant, config=config).start()
+    backend = AzdBackend.rtu_over_tcp("127.0.0.1", emulator.port, timeout_s=0.5)
+    try:
+        assert backend.absent_sensors == frozenset()
+        sup = Supervisor(backend, settings=fast_settings(), clock=ClockMode.VIRTUAL)
+        assert sup.execute("configure").ok
+        sup.tick()
+        fb = sup.feedback
+        assert fb is not None and fb.seat_load_kg == pytest.approx(10.0, abs=0.5)
+        assert fb.mains_ok is True and fb.estop_pressed is False
+        assert not sup.active_faults and not sup.warnings
+    finally:
+        backend.close()
+        emulator.stop()
+
+
+def test_a_pulse_link_without_its_modbus_monitor_is_refused_at_configure() -> None:
+    """Without the AZD monitor the positions are the emitted counts and no load factor or
+    temperature is read: SF-SYNC, SF-FOLLOWING, SF-OVERLOAD and SF-THERMAL would be blind."""
+    plant = SimulatedPlant(seat_load_kg=10.0)
+    with PulseLinkEmulator(plant=plant, config=DriveConfig(Geometry(), ActuatorLimits())) as emu:
+        backend = PulseLinkBackend(emu.port, ack_timeout_s=0.5)
+        try:
+            assert backend.absent_sensors == {DRIVER_LOAD, DRIVER_TEMPERATURE, MEASURED_POSITION}
+            sup = Supervisor(backend, settings=fast_settings(), clock=ClockMode.VIRTUAL)
+            refused = sup.execute("configure")
+            assert not refused.ok
+            for sf in ("SF-SYNC", "SF-FOLLOWING", "SF-OVERLOAD", "SF-THERMAL"):
+                assert sf in str(refused.reason)
+            assert state(sup) == StateId.UNCONFIGURED
+        finally:
+            backend.close()
+
+
+def test_a_thermal_note_for_a_missing_control_unit_sensor_alone() -> None:
+    """Only the control-unit sensor absent: SF-THERMAL still watches the drivers (a warning)."""
+    m = ThermalMonitor(fast_settings())
+    assert m.blind_reasons(frozenset({CONTROL_UNIT_TEMPERATURE})) == []
+    assert "watches the drivers only" in m.absent_notes(frozenset({CONTROL_UNIT_TEMPERATURE}))[0]
+
+
+def test_a_missing_reading_from_a_fitted_sensor_is_a_fault() -> None:
+    """A backend that configured with a seat load cell but then reads None: FEEDBACK_INVALID."""
+    m = FeedbackMonitor(Geometry())
+    assert m.check(_inputs(_reading(1.0))) == []
+    for t, field in ((1.01, "seat_load_kg"), (1.02, "mains_ok"), (1.03, "estop_pressed")):
+        m.rearm()
+        [d] = m.check(_inputs(_reading(t, **{field: None})))
+        assert d.code == "FEEDBACK_INVALID" and "missing from the reading" in d.message
 
 
 def _reading(t: float, **changes: float | None) -> Feedback:
