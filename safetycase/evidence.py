@@ -41,6 +41,7 @@ class EvidenceKind(StrEnum):
     DURABILITY = "durability"
     TEMPERATURE = "temperature"
     VERIFICATION = "verification"
+    RECOVERY = "recovery"
     REPRODUCTION = "reproduction"
     DOCUMENT = "document"
 
@@ -149,6 +150,41 @@ class VerificationDetails(_Frozen):
     injections: tuple[str, ...] = ()
     states_covered: dict[str, int] = Field(default_factory=dict)
 
+    def summary(self) -> str:
+        """Runs passed and the worst latencies."""
+        parts = [f"{self.passes}/{self.runs} runs passed"]
+        if self.worst_detection_latency_s is not None:
+            parts.append(f"detect ≤ {self.worst_detection_latency_s * 1000:.0f} ms")
+        if self.worst_reaction_latency_s is not None:
+            parts.append(f"react ≤ {self.worst_reaction_latency_s * 1000:.0f} ms")
+        if self.worst_travel_after_stop_mm is not None:
+            parts.append(f"travel after stop ≤ {self.worst_travel_after_stop_mm:.2f} mm")
+        return ", ".join(parts)
+
+
+class RecoveryDetails(_Frozen):
+    """A recovery campaign of one fault kind: the documented recovery (docs/recovery.md) from the
+    stop it causes, back to the seated posture with no fault active, at random times and phases."""
+
+    kind: Literal["recovery"] = "recovery"
+    fault_kind: str = Field(min_length=1, max_length=64)
+    safety_function: str = Field(pattern=SAFETY_FUNCTION_PATTERN)
+    """The safety function whose stop the fault kind triggers."""
+    runs: int = Field(ge=0)
+    passes: int = Field(ge=0)
+    states_covered: tuple[str, ...] = ()
+    worst_time_to_recover_s: float | None = None
+    worst_sync_error_during_recovery_mm: float | None = None
+
+    def summary(self) -> str:
+        """Runs recovered, the worst time to recover and the worst sync error on the way."""
+        parts = [f"{self.fault_kind}: {self.passes}/{self.runs} recovered to the seat"]
+        if self.worst_time_to_recover_s is not None:
+            parts.append(f"in ≤ {self.worst_time_to_recover_s:.1f} s")
+        if self.worst_sync_error_during_recovery_mm is not None:
+            parts.append(f"sync error ≤ {self.worst_sync_error_during_recovery_mm:.2f} mm")
+        return ", ".join(parts)
+
 
 class ReproductionDetails(_Frozen):
     """A trajectory reproduction evaluation: errors (mm) per joint and metric, against limits."""
@@ -177,6 +213,7 @@ Details = Annotated[
     DurabilityDetails
     | TemperatureDetails
     | VerificationDetails
+    | RecoveryDetails
     | ReproductionDetails
     | DocumentDetails,
     Field(discriminator="kind"),
@@ -198,9 +235,9 @@ class EvidenceDraft(_Frozen):
 
     @model_validator(mode="after")
     def _verification_names_its_function(self) -> Self:
-        """A verification run always supports the safety function it verified."""
+        """A verification or recovery run always supports the safety function it exercised."""
         if (
-            isinstance(self.details, VerificationDetails)
+            isinstance(self.details, VerificationDetails | RecoveryDetails)
             and self.details.safety_function not in self.safety_functions
         ):
             functions = (self.details.safety_function, *self.safety_functions)
@@ -241,15 +278,8 @@ class Evidence(EvidenceDraft):
             rng = d.range_c
             span = f"{rng[0]:.1f}–{rng[1]:.1f} °C" if rng else "no readings"
             return f"{len(d.readings)} readings, {span} (limit {d.limit_c:g} °C)"
-        if isinstance(d, VerificationDetails):
-            parts = [f"{d.passes}/{d.runs} runs passed"]
-            if d.worst_detection_latency_s is not None:
-                parts.append(f"detect ≤ {d.worst_detection_latency_s * 1000:.0f} ms")
-            if d.worst_reaction_latency_s is not None:
-                parts.append(f"react ≤ {d.worst_reaction_latency_s * 1000:.0f} ms")
-            if d.worst_travel_after_stop_mm is not None:
-                parts.append(f"travel after stop ≤ {d.worst_travel_after_stop_mm:.2f} mm")
-            return ", ".join(parts)
+        if isinstance(d, VerificationDetails | RecoveryDetails):
+            return d.summary()
         if isinstance(d, ReproductionDetails):
             errs = ", ".join(f"{k} {v:.1f} mm" for k, v in sorted(d.errors_mm.items()))
             return f"{d.condition}: {errs}" if d.condition else errs
@@ -260,6 +290,7 @@ def judge(
     details: DurabilityDetails
     | TemperatureDetails
     | VerificationDetails
+    | RecoveryDetails
     | ReproductionDetails
     | DocumentDetails,
 ) -> Result:
@@ -268,8 +299,8 @@ def judge(
         return _judge_durability(details)
     if isinstance(details, TemperatureDetails):
         return _judge_temperatures(details)
-    if isinstance(details, VerificationDetails):
-        return _judge_verification(details)
+    if isinstance(details, VerificationDetails | RecoveryDetails):
+        return _judge_runs(details)
     if isinstance(details, ReproductionDetails):
         return _judge_reproduction(details)
     return details.result
@@ -304,8 +335,8 @@ def _judge_temperatures(details: TemperatureDetails) -> Result:
     return Result.PASS if max(hottest) <= details.limit_c else Result.FAIL
 
 
-def _judge_verification(details: VerificationDetails) -> Result:
-    """Pass when every fault-injection run passed; open without runs."""
+def _judge_runs(details: VerificationDetails | RecoveryDetails) -> Result:
+    """Pass when every run (fault injection, or recovery) passed; open without runs."""
     if details.runs == 0:
         return Result.OPEN
     return Result.PASS if details.passes == details.runs else Result.FAIL

@@ -25,6 +25,7 @@ from safetycase.evidence import (
     DurabilityCriteria,
     DurabilityDetails,
     EvidenceDraft,
+    RecoveryDetails,
     ReproductionDetails,
     TemperatureDetails,
     TemperatureReading,
@@ -292,16 +293,26 @@ def _load_json(path: Path) -> Any:
 def verification_drafts(
     data: Any, where: str, links: Links = Links()
 ) -> list[tuple[str, EvidenceDraft]]:
-    """One record per safety function of a `verify --json` object (`records` list)."""
+    """One record per safety function of a `verify --json` object (`records` list), then one
+    per fault kind of its recovery campaign (`recovery` list; absent in older documents)."""
     if not isinstance(data, dict):
         raise InvalidEvidence(f"{where}: expected a JSON object with `records`")
     records = data.get("records")
     if not isinstance(records, list) or not records:
         raise InvalidEvidence(f"{where}: field records: expected a non-empty list")
+    recovery = data.get("recovery", [])
+    if not isinstance(recovery, list):
+        raise InvalidEvidence(f"{where}: field recovery: expected a list")
     run = _digest(data)
     return [
-        _verification_draft(data, rec, f"{where}: records[{index}]", run, links)
-        for index, rec in enumerate(records, start=1)
+        *(
+            _verification_draft(data, rec, f"{where}: records[{index}]", run, links)
+            for index, rec in enumerate(records, start=1)
+        ),
+        *(
+            _recovery_draft(data, rec, f"{where}: recovery[{index}]", run, links)
+            for index, rec in enumerate(recovery, start=1)
+        ),
     ]
 
 
@@ -356,6 +367,64 @@ def _verification_draft(
             software_version=str(rec_version),
             config_hash=str(rec_stamp),
             safety_functions=(str(sf), *links.safety_functions),
+            hazards=links.hazards,
+            controls=links.controls,
+            source=key,
+            observed_at=str(data.get("generated_at") or ""),
+        ),
+    )
+
+
+def _recovery_draft(
+    data: dict[str, Any], rec: Any, at: str, run: str, links: Links
+) -> tuple[str, EvidenceDraft]:
+    """One fault kind's recovery record, stamped with the document's version and hash."""
+    if not isinstance(rec, dict):
+        raise InvalidEvidence(f"{at}: expected an object")
+    version, stamp = data.get("software_version"), data.get("config_hash")
+    for field, value in (("software_version", version), ("config_hash", stamp)):
+        if not isinstance(value, str) or not value:
+            raise InvalidEvidence(f"{at}: field {field}: expected a string")
+    for field in ("kind", "safety_function"):
+        if not isinstance(rec.get(field), str):
+            raise InvalidEvidence(f"{at}: field {field}: expected a string")
+    for field in ("runs", "passes"):
+        value = rec.get(field)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise InvalidEvidence(f"{at}: field {field}: expected an integer, got {value!r}")
+    states = rec.get("states_covered") or []
+    if not isinstance(states, list) or not all(isinstance(s, str) for s in states):
+        raise InvalidEvidence(f"{at}: field states_covered: expected a list of state names")
+    key = f"verify:{version}:{stamp}:recovery:{rec['kind']}:{run}"
+    try:
+        details = RecoveryDetails(
+            fault_kind=rec["kind"],
+            safety_function=rec["safety_function"],
+            runs=rec["runs"],
+            passes=rec["passes"],
+            states_covered=tuple(states),
+            worst_time_to_recover_s=_optional_number(rec, "worst_time_to_recover_s", at),
+            worst_sync_error_during_recovery_mm=_optional_number(
+                rec, "worst_sync_error_during_recovery_mm", at
+            ),
+        )
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        field = ".".join(str(p) for p in first["loc"])
+        raise InvalidEvidence(f"{at}: field {field}: {first['msg']}") from None
+    return (
+        key,
+        validated(
+            EvidenceDraft,
+            at,
+            title=(
+                f"Recovery from {details.fault_kind} ({details.safety_function}'s stop) to the "
+                "seat: the documented recovery against the simulated plant"
+            ),
+            details=details,
+            software_version=str(version),
+            config_hash=str(stamp),
+            safety_functions=(details.safety_function, *links.safety_functions),
             hazards=links.hazards,
             controls=links.controls,
             source=key,

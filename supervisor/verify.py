@@ -751,8 +751,11 @@ def run_campaign(
                 "failures": [o.as_dict() for o in outcomes if not o.passed][:10],
             }
         )
+    sf_of = {kind: sf.value for sf, (_, kinds) in camp.table().items() for kind in kinds}
     recovery = (
-        recovery_campaign(runs=runs, rng=camp.rng, settings=settings, motion_time=camp._motion_time)
+        recovery_campaign(
+            runs=runs, rng=camp.rng, settings=settings, motion_time=camp._motion_time, sf_of=sf_of
+        )
         if only is None
         else []
     )

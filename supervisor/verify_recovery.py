@@ -10,7 +10,7 @@ recover and the worst left/right difference during the recovery motion.
 from __future__ import annotations
 
 import random
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from supervisor.chart_names import StateId
@@ -67,8 +67,13 @@ def recovery_campaign(
     rng: random.Random,
     settings: SupervisorSettings,
     motion_time: Callable[[int, tuple[StateId, ...]], float],
+    sf_of: Mapping[str, str],
 ) -> list[dict[str, Any]]:
-    """One record per fault kind: passes, worst time to recover, worst sync error."""
+    """One record per fault kind: passes, worst time to recover, worst sync error.
+
+    `sf_of` names the safety function whose stop each fault kind triggers (verify's table):
+    the record is evidence for it (`riseguard evidence import-verification`).
+    """
     records: list[dict[str, Any]] = []
     for kind in RECOVERY_KINDS:
         outcomes = [_one(kind, rng, settings, motion_time) for _ in range(runs)]
@@ -77,6 +82,7 @@ def recovery_campaign(
         records.append(
             {
                 "kind": kind,
+                "safety_function": sf_of[kind],
                 "runs": runs,
                 "passes": passes,
                 "passed": passes == runs,

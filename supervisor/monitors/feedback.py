@@ -57,6 +57,11 @@ def invalid_reading(fb: Feedback) -> str | None:
     cu = fb.control_unit_temp_c
     if cu is not None and not _isfinite(cu):
         return f"control-unit temperature {_NON_FINITE}"
+    return _tower_problem(fb)
+
+
+def _tower_problem(fb: Feedback) -> str | None:
+    """The seat load, mains and e-stop inputs: missing or non-finite, or None."""
     kg = fb.seat_load_kg
     if kg is None:
         return "seat load is missing from the reading"

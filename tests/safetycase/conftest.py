@@ -111,6 +111,20 @@ def verify_json(tmp_path: Path, records: list[dict[str, Any]], **top: Any) -> Pa
     return path
 
 
+def recovery_record(kind: str, sf: str, runs: int = 5, passes: int = 5) -> dict[str, Any]:
+    """One fault kind's record of verify's recovery campaign (its `recovery` list)."""
+    return {
+        "kind": kind,
+        "safety_function": sf,
+        "runs": runs,
+        "passes": passes,
+        "passed": passes == runs,
+        "states_covered": ["hold", "stand"],
+        "worst_time_to_recover_s": 21.3,
+        "worst_sync_error_during_recovery_mm": 7.96,
+    }
+
+
 def sf_record(sf: str, runs: int = 5, passes: int = 5) -> dict[str, Any]:
     """One per-safety-function record of a verification campaign."""
     return {

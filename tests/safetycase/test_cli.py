@@ -12,6 +12,7 @@ from typer.testing import CliRunner, Result
 
 from safetycase.cli import app
 from supervisor.faults import SafetyFunction
+from supervisor.verify_recovery import RECOVERY_KINDS
 from tests.safetycase.conftest import sf_record, verify_json
 
 Invoke = Callable[..., Result]
@@ -152,9 +153,12 @@ def test_run_verification_imports_one_record_per_safety_function(cli: Invoke) ->
     done = cli("evidence", "run-verification", "--runs", "1")
     assert done.exit_code == 0, done.output
     every = len(SafetyFunction)  # one record per safety function (eleven with SF-FEEDBACK)
-    assert "SF-SYNC" in done.stdout and f"{every} created" in done.stdout
+    kinds = len(RECOVERY_KINDS)  # and one per fault kind of the recovery campaign
+    assert "SF-SYNC" in done.stdout and f"{every + kinds} created" in done.stdout
     records = _json(cli("evidence", "list", "--kind", "verification", "--json"))
     assert len(records) == every
+    recoveries = _json(cli("evidence", "list", "--kind", "recovery", "--json"))
+    assert len(recoveries) == kinds
     assert all(r["software_version"] == records[0]["software_version"] for r in records)
     bad = cli("evidence", "run-verification", "--runs", "0")
     assert bad.exit_code == 2

@@ -14,6 +14,7 @@ from safetycase.errors import InvalidEvidence
 from safetycase.evidence import (
     DurabilityDetails,
     EvidenceKind,
+    RecoveryDetails,
     Result,
     TemperatureDetails,
     VerificationDetails,
@@ -26,7 +27,8 @@ from safetycase.evidence_import import (
     import_verification,
 )
 from safetycase.evidence_service import EvidenceService
-from tests.safetycase.conftest import run_simulator, sf_record, verify_json
+from supervisor.verify_recovery import RECOVERY_KINDS
+from tests.safetycase.conftest import recovery_record, run_simulator, sf_record, verify_json
 
 
 def test_journal_of_a_simulated_run_becomes_a_campaign_and_a_temperature_log(
@@ -121,6 +123,32 @@ def test_verification_json_gives_one_record_per_safety_function(
     assert again.created == () and len(service.list_evidence()) == 2
 
 
+def test_recovery_records_of_a_verify_file_land_as_evidence(
+    service: EvidenceService, tmp_path: Path
+) -> None:
+    """`verify --json`'s `recovery` list: one record per fault kind, judged by its runs."""
+    recovery = [
+        recovery_record("sync_loss", "SF-SYNC"),
+        recovery_record("estop", "SF-ESTOP", passes=4),
+    ]
+    path = verify_json(tmp_path, [sf_record("SF-SYNC")], recovery=recovery)
+    summary = import_verification(service, path)
+    assert len(summary.created) == 3
+    sync, estop = service.list_evidence(EvidenceKind.RECOVERY)
+    assert isinstance(sync.details, RecoveryDetails)
+    assert sync.safety_functions == ("SF-SYNC",) and sync.result is Result.PASS
+    assert (
+        sync.summary() == "sync_loss: 5/5 recovered to the seat, in ≤ 21.3 s, sync error ≤ 7.96 mm"
+    )
+    assert estop.result is Result.FAIL and estop.safety_functions == ("SF-ESTOP",)
+    assert import_verification(service, path).created == ()  # idempotent, like the rest
+    bad = recovery_record("overload", "SF-OVERLOAD")
+    bad["passes"] = 2.5
+    with pytest.raises(InvalidEvidence, match=r"recovery\[1\]: field passes"):
+        import_verification(service, verify_json(tmp_path, [sf_record("SF-SYNC")], recovery=[bad]))
+    assert len(service.list_evidence()) == 3  # nothing of the refused file
+
+
 def test_verification_from_an_older_version_is_imported_as_stale(
     service: EvidenceService, tmp_path: Path
 ) -> None:
@@ -150,7 +178,16 @@ def test_run_verification_runs_the_supervisor_campaign_and_imports_it(
 ) -> None:
     summary, result = run_verification(service, runs=1)
     records = service.list_evidence(EvidenceKind.VERIFICATION)
-    assert len(records) == len(result["records"]) == len(summary.created) >= 10
+    recoveries = service.list_evidence(EvidenceKind.RECOVERY)
+    assert len(records) == len(result["records"]) >= 10
+    assert len(summary.created) == len(records) + len(recoveries)
+    # the recovery campaign lands too: one record per fault kind, for the SF whose stop it is
+    kinds = {r.details.fault_kind: r for r in recoveries if isinstance(r.details, RecoveryDetails)}
+    assert set(kinds) == {r["kind"] for r in result["recovery"]} == set(RECOVERY_KINDS)
+    assert kinds["sync_loss"].safety_functions == ("SF-SYNC",)
+    assert kinds["nan_feedback"].safety_functions == ("SF-FEEDBACK",)
+    for rec in result["recovery"]:
+        assert kinds[rec["kind"]].result is (Result.PASS if rec["passed"] else Result.FAIL)
     functions = {r.safety_functions[0] for r in records}
     assert {"SF-SYNC", "SF-OVERLOAD", "SF-POWERLOSS", "SF-WATCHDOG"} <= functions
     by_sf = {r["safety_function"]: r for r in result["records"]}
