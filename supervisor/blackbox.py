@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from device.drive.backend import Feedback
 from supervisor.json_values import OMIT_IF_NONE, JsonFloat
 
 
@@ -29,8 +31,8 @@ class TelemetrySample:
     temp_sub_c: JsonFloat
     temp_control_unit_c: JsonFloat
     seat_load_kg: JsonFloat
-    mains_ok: bool
-    estop_pressed: bool
+    mains_ok: bool | None
+    estop_pressed: bool | None
     comm_ok: bool
 
     def as_dict(self) -> dict[str, Any]:
@@ -41,20 +43,51 @@ class TelemetrySample:
 class BlackBox:
     """Keeps the newest `capacity` samples; `dump()` copies them out oldest first."""
 
-    def __init__(self, seconds: float, period_s: float) -> None:
+    def __init__(self, seconds: float, period_s: float, pulse_m: float) -> None:
         self.capacity = max(1, round(seconds / period_s))
-        self._ring: deque[tuple[Any, ...]] = deque(maxlen=self.capacity)
+        self.pulse_m = pulse_m
+        self._ring: deque[tuple[float, str, int, int, int, Feedback, bool]] = deque(
+            maxlen=self.capacity
+        )
 
-    def record_values(self, *values: Any) -> None:
-        """Append one tick given as the TelemetrySample fields in order, dropping the oldest.
-
-        Plain values, not a TelemetrySample: the loop records every tick, dumps are rare.
-        """
-        self._ring.append(values)
+    def record(
+        self, time_s: float, state: str, counts: list[int], fb: Feedback, comm_ok: bool
+    ) -> None:
+        """Append one tick, dropping the oldest: the commanded counts and the reading as they
+        are (a Feedback is immutable), so the loop pays one append per tick; dumps are rare."""
+        self._ring.append((time_s, state, counts[0], counts[1], counts[2], fb, comm_ok))
 
     def dump(self) -> tuple[TelemetrySample, ...]:
-        """A frozen copy of what the buffer holds now."""
-        return tuple(TelemetrySample(*v) for v in self._ring)
+        """A frozen copy of what the buffer holds now, oldest first."""
+        return tuple(self._sample(*v) for v in self._ring)
+
+    def _sample(
+        self, t: float, state: str, cl: int, cr: int, cs: int, fb: Feedback, comm_ok: bool
+    ) -> TelemetrySample:
+        p = self.pulse_m
+        left, right, sub = fb.left, fb.right, fb.sub
+        cu, kg = fb.control_unit_temp_c, fb.seat_load_kg
+        return TelemetrySample(
+            t,
+            state,
+            cl * p,
+            cr * p,
+            cs * p,
+            left.position_m,
+            right.position_m,
+            sub.position_m,
+            left.load_factor_pct,
+            right.load_factor_pct,
+            sub.load_factor_pct,
+            left.driver_temp_c,
+            right.driver_temp_c,
+            sub.driver_temp_c,
+            math.nan if cu is None else cu,
+            math.nan if kg is None else kg,
+            fb.mains_ok,
+            fb.estop_pressed,
+            comm_ok,
+        )
 
     def __len__(self) -> int:
         return len(self._ring)

@@ -129,7 +129,7 @@ class Supervisor:
         self.pulse_m = self.limits.pulse_m
         self.monitors = SafetyMonitors(self.settings, self.geometry, self.limits)
         self.feedback_monitor = self.monitors.feedback
-        self.blackbox = BlackBox(self.settings.blackbox_s, self.period_s)
+        self.blackbox = BlackBox(self.settings.blackbox_s, self.period_s, self.pulse_m)
         self.speed = self.settings.sequence.speed
         self._schedules: dict[int, PulseSchedule] = {}
         seated = self.schedule(self.speed)
@@ -431,34 +431,11 @@ class Supervisor:
 
     def _record(self, fb: Feedback, leaf: StateId) -> None:
         """What this tick's feedback feeds: the black box, the statistics, traces, journal."""
-        c = self.cmd
-        p = self.pulse_m
-        left, right, sub = fb.left, fb.right, fb.sub
-        self.blackbox.record_values(
-            self.now_s,
-            leaf,
-            c[0] * p,
-            c[1] * p,
-            c[2] * p,
-            left.position_m,
-            right.position_m,
-            sub.position_m,
-            left.load_factor_pct,
-            right.load_factor_pct,
-            sub.load_factor_pct,
-            left.driver_temp_c,
-            right.driver_temp_c,
-            sub.driver_temp_c,
-            math.nan if fb.control_unit_temp_c is None else fb.control_unit_temp_c,
-            fb.seat_load_kg,
-            fb.mains_ok,
-            fb.estop_pressed,
-            self.comm_ok,
-        )
+        self.blackbox.record(self.now_s, leaf, self.cmd, fb, self.comm_ok)
         self.statistics.observe(fb, leaf)
         if self.traces:
             self.traces.note_positions(
-                self._true_positions, left.position_m, right.position_m, sub.position_m
+                self._true_positions, fb.left.position_m, fb.right.position_m, fb.sub.position_m
             )
         if self.journal is not None and self.now_s >= self._next_temp_s:
             self._next_temp_s = self.now_s + 10.0

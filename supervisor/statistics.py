@@ -69,7 +69,8 @@ class Statistics:
         if leaf not in OFF_STATES:
             _raise_loads(st.max_load_pct, ll, rl, sl)
         cu = fb.control_unit_temp_c
-        temp = max(left.driver_temp_c, right.driver_temp_c, sub.driver_temp_c)
+        a, b, s = left.driver_temp_c, right.driver_temp_c, sub.driver_temp_c
+        temp = a if a >= b and a >= s else b if b >= s else s  # max() of three, without a call
         if cu is not None and cu > temp:
             temp = cu
         if temp > st.max_temperature_c:

@@ -23,6 +23,13 @@ class ThermalMonitor(Monitor):
         self.c = s.thermal
         self.warn = TimeFilter(self.c.filter_s)
         self.stop = TimeFilter(self.c.filter_s)
+        c = self.c  # the four limits as plain floats: `check` runs every tick
+        self._limits = (
+            c.driver_stop_c,
+            c.driver_warning_c,
+            c.control_unit_stop_c,
+            c.control_unit_warning_c,
+        )
 
     def _worst(self, fb: Feedback) -> tuple[str, float, float, float]:
         c = self.c
@@ -37,15 +44,16 @@ class ThermalMonitor(Monitor):
         fb = x.feedback
         if fb is None:
             return NOTHING
-        c = self.c
-        driver = max(fb.left.driver_temp_c, fb.right.driver_temp_c, fb.sub.driver_temp_c)
+        d_stop, d_warn, u_stop, u_warn = self._limits
+        a, b, s = fb.left.driver_temp_c, fb.right.driver_temp_c, fb.sub.driver_temp_c
+        driver = a if a >= b and a >= s else b if b >= s else s
         unit = fb.control_unit_temp_c
         if unit is None:  # not fitted (said at configure time): the drivers only
-            over_stop = driver > c.driver_stop_c
-            over_warn = driver > c.driver_warning_c
+            over_stop = driver > d_stop
+            over_warn = driver > d_warn
         else:
-            over_stop = driver > c.driver_stop_c or unit > c.control_unit_stop_c
-            over_warn = driver > c.driver_warning_c or unit > c.control_unit_warning_c
+            over_stop = driver > d_stop or unit > u_stop
+            over_warn = driver > d_warn or unit > u_warn
         stop, warn = self.stop, self.warn
         if not (over_warn or over_stop) and stop.since is None and warn.since is None:
             stop.fired = warn.fired = False
