@@ -1,4 +1,4 @@
-"""CPU instructions per control tick, counted by valgrind's callgrind (repeatable on a busy machine).
+"""CPU instructions per control tick, counted by callgrind (repeatable on a busy machine).
 
 Run: .venv/bin/python bench/bench_tick_instructions.py [--tree OLD_TREE] [--cycles A,B]
 

@@ -28,7 +28,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from enum import Enum, StrEnum
 from types import TracebackType
-from typing import Final, Self, final
+from typing import Final, NamedTuple, Self, final
 
 import numpy as np
 
@@ -118,9 +118,13 @@ class TickCommand:
         return cls(0, 0, 0)
 
 
-@dataclass(frozen=True)
-class AxisFeedback:
-    """One axis as its driver reports it."""
+class AxisFeedback(NamedTuple):
+    """One axis as its driver reports it.
+
+    A NamedTuple, not a frozen dataclass: immutable all the same, and built three times every
+    tick by every backend at a third of the cost (a frozen dataclass sets each field through
+    `object.__setattr__`). Change a field with `_replace`.
+    """
 
     position_m: float
     load_factor_pct: float
@@ -128,9 +132,8 @@ class AxisFeedback:
     alarm_code: int | None = None
 
 
-@dataclass(frozen=True)
-class Feedback:
-    """Everything read back in one tick."""
+class Feedback(NamedTuple):
+    """Everything read back in one tick (a NamedTuple for the reason AxisFeedback is one)."""
 
     time_s: float
     left: AxisFeedback

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import threading
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -248,7 +248,7 @@ class SimulatedPlant(LifecycleBackend, PlantControl):
             if self._held is None:
                 self._held = fb
             held = self._held
-            return held if self._held_mode == "stale" else replace(held, time_s=fb.time_s)
+            return held if self._held_mode == "stale" else held._replace(time_s=fb.time_s)
         if self._nan_channel is not None:
             return _with_nan(fb, self._nan_channel)
         return fb
@@ -560,11 +560,11 @@ _NAN_CHANNELS = ("left", "right", "sub", "seat")
 def _with_nan(fb: Feedback, channel: str) -> Feedback:
     """The reading with one channel NaN (an axis position, or the seat load)."""
     if channel == "seat":
-        return replace(fb, seat_load_kg=math.nan)
-    nan = replace(fb.axis(Axis(channel)), position_m=math.nan)
+        return fb._replace(seat_load_kg=math.nan)
+    nan = fb.axis(Axis(channel))._replace(position_m=math.nan)
     if channel == "left":
-        return replace(fb, left=nan)
-    return replace(fb, right=nan) if channel == "right" else replace(fb, sub=nan)
+        return fb._replace(left=nan)
+    return fb._replace(right=nan) if channel == "right" else fb._replace(sub=nan)
 
 
 def _nan_channel(kw: dict[str, Any]) -> str:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import replace
 
 import pytest
 
@@ -220,8 +219,8 @@ def test_a_missing_reading_from_a_fitted_sensor_is_a_fault() -> None:
 
 def _reading(t: float, **changes: float | None) -> Feedback:
     axis = AxisFeedback(0.47, 20.0, 30.0)
-    fb = Feedback(t, axis, axis, replace(axis, position_m=0.05), 28.0, True, False, 10.0)
-    return replace(fb, **changes)  # type: ignore[arg-type]
+    fb = Feedback(t, axis, axis, axis._replace(position_m=0.05), 28.0, True, False, 10.0)
+    return fb._replace(**changes)  # type: ignore[arg-type]
 
 
 def _inputs(fb: Feedback, phase: Phase = Phase.STILL, cmd_m: float = 0.47) -> TickInputs:

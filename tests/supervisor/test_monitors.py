@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import pytest
 
@@ -147,8 +146,7 @@ def test_singular_monitor_stops_above_the_margin_and_not_on_the_planned_path() -
     assert m.check(inputs(0, ok)) == []
     # hip further forward than the reference: thigh 85.5° → margin ≈ 2.7°, under 3° + guard
     beyond = forward(math.pi / 2, math.radians(85.5), G)
-    bad = replace(
-        ok,
+    bad = ok._replace(
         left=AxisFeedback(float(beyond.main_length), 40, 30),
         right=AxisFeedback(float(beyond.main_length), 40, 30),
         sub=AxisFeedback(float(beyond.sub_length), 40, 30),
