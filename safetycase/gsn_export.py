@@ -13,9 +13,9 @@ import re
 import shutil
 import subprocess
 import textwrap
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from safetycase.errors import RenderError
 from safetycase.gsn import GsnNode, GsnType, SafetyCase, Support
@@ -56,23 +56,45 @@ def gsn2x_text(text: str) -> str:
     return _EMPHASIS_OPEN.sub(lambda m: m.group(1) + _LOOK_ALIKE[m.group(2)], text)
 
 
-def to_gsn2x(case: SafetyCase) -> dict[str, dict[str, object]]:
-    """The gsn2x document as data: `{id: {text, supportedBy, inContextOf, undeveloped}}`."""
+def natural_key(text: str) -> tuple[tuple[int, int | str], ...]:
+    """Sort key that reads digit runs as numbers: C2 before C10, HZ-9 before HZ-10."""
+    return tuple(
+        (0, int(part)) if part.isdigit() else (1, part) for part in re.split(r"(\d+)", text) if part
+    )
+
+
+EvidenceUrl = Callable[[GsnNode], str | None]
+"""Where a solution's evidence can be read (a link for gsn2x's `url`), or None."""
+
+
+def pack_evidence_url(node: GsnNode) -> str | None:
+    """The solution's row in the audit pack's HTML beside the YAML (`audit-pack.html#EV-…`)."""
+    return f"audit-pack.html#{node.ref}" if node.ref else None
+
+
+def to_gsn2x(
+    case: SafetyCase, evidence_url: EvidenceUrl = pack_evidence_url
+) -> dict[str, dict[str, object]]:
+    """The gsn2x document as data: `{id: {text, supportedBy, inContextOf, undeveloped, url}}`,
+    references in natural order (C2 before C10), each solution with the url of its evidence."""
     doc: dict[str, dict[str, object]] = {}
     for node in case.nodes:
         entry: dict[str, object] = {"text": gsn2x_text(node.text)}
         if node.supported_by:
-            entry["supportedBy"] = list(node.supported_by)
+            entry["supportedBy"] = sorted(node.supported_by, key=natural_key)
         if node.in_context_of:
             entry["inContextOf"] = list(node.in_context_of)
         if node.undeveloped and node.type in (GsnType.GOAL, GsnType.STRATEGY):
             assert not node.supported_by, f"{node.id}: undeveloped with supporting elements"
             entry["undeveloped"] = True
+        url = evidence_url(node) if node.type is GsnType.SOLUTION else None
+        if url:
+            entry["url"] = url
         doc[node.id] = entry
     return doc
 
 
-def to_yaml(case: SafetyCase) -> str:
+def to_yaml(case: SafetyCase, evidence_url: EvidenceUrl = pack_evidence_url) -> str:
     """gsn2x-compatible YAML (element ids G…, S…, Sn…, C…, A…, J… at the top level)."""
     header = (
         f"# Safety case of the sit-to-stand robot, computed by riseguard "
@@ -84,7 +106,7 @@ def to_yaml(case: SafetyCase) -> str:
         f"  brief: {json.dumps('Safety case computed on ' + case.software_version)}",
         f"  charWrap: {CHAR_WRAP}",
     ]
-    for node_id, entry in to_gsn2x(case).items():
+    for node_id, entry in to_gsn2x(case, evidence_url).items():
         lines.append(f"{node_id}:")
         for key, value in entry.items():
             if isinstance(value, list):
@@ -153,8 +175,10 @@ def _dot_label(node: GsnNode) -> str:
     return "\\n".join(line.replace("\\", "\\\\").replace('"', '\\"') for line in lines)
 
 
-def to_dot(case: SafetyCase) -> str:
-    """Graphviz DOT of the argument, left to right, GSN shapes and support colours."""
+def to_dot(case: SafetyCase, title: str | None = None, font: str = "Helvetica") -> str:
+    """Graphviz DOT of the argument, left to right, GSN shapes and support colours (the title
+    defaults to the whole case's; `font` is the family the text is laid out and drawn in)."""
+    caption = f"Safety case — riseguard {case.software_version}" if title is None else title
     shape = {
         GsnType.GOAL: "box",
         GsnType.STRATEGY: "parallelogram",
@@ -165,9 +189,9 @@ def to_dot(case: SafetyCase) -> str:
     }
     out = [
         "digraph safety_case {",
-        '  graph [rankdir=LR, nodesep=0.12, ranksep=0.5, fontname="Helvetica", '
-        f'label="Safety case — riseguard {case.software_version}", labelloc=t, fontsize=20];',
-        '  node [fontname="Helvetica", fontsize=10, style=filled, penwidth=1.2];',
+        f'  graph [rankdir=LR, nodesep=0.12, ranksep=0.5, fontname="{font}", '
+        f'label="{caption}", labelloc=t, fontsize=16];',
+        f'  node [fontname="{font}", fontsize=10, style=filled, penwidth=1.2];',
         '  edge [arrowsize=0.7, color="#444444"];',
     ]
     for node in case.nodes:
@@ -200,6 +224,42 @@ def to_dot(case: SafetyCase) -> str:
     )
     out.append("}")
     return "\n".join(out) + "\n"
+
+
+def _run_dot(dots: Sequence[str], fmt: str) -> str:
+    """Several DOT graphs through one run of `dot` (one process for a whole pack)."""
+    dot = shutil.which("dot")
+    if dot is None:
+        raise RenderError("graphviz `dot` is not on PATH (apt-get install graphviz)")
+    done = subprocess.run(
+        [dot, f"-T{fmt}"], input="".join(dots).encode(), check=True, capture_output=True
+    )
+    return done.stdout.decode("utf-8")
+
+
+def render_svgs(dots: Sequence[str]) -> list[str]:
+    """Several DOT graphs drawn as SVG documents by one run of `dot`."""
+    if not dots:
+        return []
+    parts = _run_dot(dots, "svg").split("<?xml ")[1:]
+    if len(parts) != len(dots):
+        raise RenderError(f"dot drew {len(parts)} of {len(dots)} diagrams")
+    return ["<?xml " + part for part in parts]
+
+
+def render_layouts(dots: Sequence[str]) -> list[dict[str, Any]]:
+    """Several DOT graphs laid out by one run of `dot`: each graph's JSON with its xdot
+    drawing operations (`_draw_`, `_ldraw_`, …), for a document engine to draw."""
+    if not dots:
+        return []
+    text, decoder, at = _run_dot(dots, "json"), json.JSONDecoder(), 0
+    out: list[dict[str, Any]] = []
+    while len(out) < len(dots):
+        while at < len(text) and text[at].isspace():
+            at += 1
+        graph, at = decoder.raw_decode(text, at)
+        out.append(graph)
+    return out
 
 
 def dot_available() -> bool:

@@ -1,8 +1,10 @@
 """`riseguard export audit --out DIR [--format xlsx|html|pdf]`: the audit pack.
 
-The risk sheets (initial analysis, re-analysis after measures), the control and verification
-trace, signatures, evidence, gaps and the safety-case diagram, with the software version and the
-audit-chain check on the cover. `--format` may be repeated; `all` writes the three.
+The risk sheets (initial analysis, re-analysis after measures), the SF sheet, the completeness
+matrix, the FMEA and fault trees, the control and verification trace, signatures, evidence,
+gaps and the safety-case diagram; the cover carries the document number and revision, the
+sign-off block, the method's scales and bands, the scope, the standards and the audit head.
+`--format` may be repeated; `all` writes the three.
 """
 
 from __future__ import annotations
@@ -32,12 +34,34 @@ def audit(
         list[str] | None,
         typer.Option("--format", help="xlsx, html, pdf or all (repeatable; default xlsx)"),
     ] = None,
+    document_number: Annotated[
+        str, typer.Option("--document-number", help="the pack's document number")
+    ] = "RG-RA-001",
+    revision: Annotated[
+        str,
+        typer.Option(help="the pack's revision (default E<seq>: the audit event it was made at)"),
+    ] = "",
+    prepared_by: Annotated[str, typer.Option(help="name(s) for 'prepared' (default: you)")] = "",
+    reviewed_by: Annotated[
+        str, typer.Option(help="name(s) for 'reviewed' (default: the review signers)")
+    ] = "",
+    approved_by: Annotated[
+        str, typer.Option(help="name(s) for 'approved' (default: the acceptance signers)")
+    ] = "",
+    analyses: Annotated[
+        Path | None,
+        typer.Option(help="analyses manifest (FMEA and fault trees; default: the example set)"),
+    ] = None,
+    rationales: Annotated[
+        Path | None,
+        typer.Option(help="completeness rationales TOML (default: the example set)"),
+    ] = None,
     db: DbOption = None,
     user: UserOption = None,
 ) -> None:
-    """Write the audit pack (risk sheets, trace, signatures, evidence, safety case)."""
-    from safetycase.audit_pack import AuditFormat, export_audit
-    from safetycase.figures.audit_pdf import draw_pdf
+    """Write the audit pack (risk sheets, SF sheet, completeness, FMEA, fault trees, trace,
+    signatures, evidence, safety case)."""
+    from safetycase.audit_pack import AuditFormat, PackOptions, export_audit
     from safetycase.figures.gsn_tree import draw_tree
 
     chosen: list[AuditFormat] = []
@@ -52,7 +76,22 @@ def audit(
         fail(f"--out {out}: exists and is not a folder", ExitCode.BAD_INPUT)
     with errors():
         service = open_service(db, user)
-        paths = export_audit(service, out, chosen, pdf=draw_pdf, diagram=draw_tree)
+        options = PackOptions(
+            document_number=document_number,
+            revision=revision,
+            prepared_by=prepared_by,
+            reviewed_by=reviewed_by,
+            approved_by=approved_by,
+        )
+        paths = export_audit(
+            service,
+            out,
+            chosen,
+            options=options,
+            analyses=analyses,
+            rationales=rationales,
+            diagram=draw_tree,
+        )
         report = service.verify()
     for path in paths:
         typer.echo(f"wrote {path}")

@@ -85,11 +85,10 @@ class ExportPane(Vertical):
 
     @work(thread=True, exclusive=True, group="export")
     def _export(self, folder: Path, formats: list[AuditFormat]) -> None:
-        from safetycase.figures.audit_pdf import draw_pdf  # matplotlib: only when exporting
-        from safetycase.figures.gsn_tree import draw_tree
+        from safetycase.figures.gsn_tree import draw_tree  # matplotlib: only without Graphviz
 
         try:
-            written = export_audit(self.evidence, folder, formats, pdf=draw_pdf, diagram=draw_tree)
+            written = export_audit(self.evidence, folder, formats, diagram=draw_tree)
         except (RegisterError, SafetyCaseError, OSError, ValueError, RuntimeError) as exc:
             self.app.call_from_thread(self._done, [], str(exc))
             return
