@@ -7,6 +7,8 @@ its own analyses (issue 17), that call is switched here and nowhere else.
 
 from __future__ import annotations
 
+import re
+import textwrap
 from pathlib import Path
 
 from safetycase.analyses import SafetyAnalyses, example_analyses, load_analyses
@@ -130,13 +132,33 @@ def fault_tree_sheet(analyses: SafetyAnalyses) -> Table:
     )
 
 
-def tree_dots(analyses: SafetyAnalyses) -> list[tuple[str, str, str]]:
-    """(name, title, DOT text) of every tree drawing, with its analysis in the caption."""
+LABEL_WIDTH = 18  # characters per line of an event's label in the pack's drawings
+_LABEL = re.compile(r'label="((?:[^"\\]|\\.)*)"')
+
+
+def _wrapped(dot: str, font: str) -> str:
+    """The tree's DOT with its node labels wrapped (a tree of long one-line labels is too
+    wide for a page) and its text in the pack's font."""
+
+    def wrap(match: re.Match[str]) -> str:
+        lines = match.group(1).split("\\n")
+        out = [part for line in lines for part in (textwrap.wrap(line, LABEL_WIDTH) or [""])]
+        return 'label="' + "\\n".join(out) + '"'
+
+    head, mark, body = dot.partition("  node [")
+    return (head + mark + _LABEL.sub(wrap, body)).replace(
+        "fontname=Helvetica", f'fontname="{font}"'
+    )
+
+
+def tree_dots(analyses: SafetyAnalyses, font: str = "Helvetica") -> list[tuple[str, str, str]]:
+    """(name, title, DOT text) of every tree drawing (`fta.drawing.to_dot`, labels wrapped),
+    with its analysis in the caption."""
     return [
         (
             f"fault-tree-{linked.tree.name}",
             f"Fault tree {linked.tree.name}: {linked.analysis.top_event}",
-            to_dot(linked.tree, analysis=linked.analysis),
+            _wrapped(to_dot(linked.tree, analysis=linked.analysis), font),
         )
         for linked in analyses.trees
     ]

@@ -141,10 +141,7 @@ def collect(
             Figure(name, title, to_dot(m, "", FAMILY), _CAPTIONS.get(name, ""))
             for name, title, m in modules(case)
         ]
-        figures += [
-            Figure(name, title, dot.replace("fontname=Helvetica", f'fontname="{FAMILY}"'))
-            for name, title, dot in tree_dots(linked)
-        ]
+        figures += [Figure(name, title, dot) for name, title, dot in tree_dots(linked, FAMILY)]
     return AuditPack(
         generated_at=now,
         generated_by=service.user,

@@ -34,9 +34,22 @@ BAND_COLOUR = {"low": "#C6EFCE", "alarp": "#FFEB9C", "intolerable": "#FFC7CE"}
 HEADER_COLOUR = "#DDEBF7"
 
 
-def figure_scale(width: float, height: float) -> float:
-    """The scale of a drawing on its page: fit the frame, never enlarge."""
-    return min(1.0, FRAME_W / width, FIGURE_H / height)
+PAGES = {"a4": (PAGE_W, PAGE_H), "a3": (1191.0, 842.0)}  # landscape; A3 for large drawings
+
+
+def figure_scale(width: float, height: float, page: str = "a4") -> float:
+    """The scale of a drawing on a page: fit the frame, never enlarge."""
+    w, h = PAGES[page]
+    return min(1.0, (w - 2 * MARGIN) / width, (h - (PAGE_H - FIGURE_H)) / height)
+
+
+def figure_page(width: float, height: float) -> tuple[str, float]:
+    """The page a drawing goes on and its scale: A4 when its text stays at MIN_FONT_PT or more
+    there, else the A3 fold-out (drawings are printed on A3 as a matter of course)."""
+    scale = figure_scale(width, height)
+    if DRAWING_FONT_PT * scale >= MIN_FONT_PT:
+        return "a4", scale
+    return "a3", figure_scale(width, height, "a3")
 
 
 def _styles() -> dict[str, Any]:
@@ -182,18 +195,19 @@ def _key_values(lines: Sequence[tuple[str, str]], styles: dict[str, Any]) -> Any
 
 
 def _figure_story(figure: Figure, graph: dict[str, Any], styles: dict[str, Any]) -> list[Any]:
-    from reportlab.platypus import PageBreak, Paragraph
+    from reportlab.platypus import NextPageTemplate, PageBreak, Paragraph
 
-    width, height = drawing_size(graph)
-    scale = figure_scale(width, height)
-    note = f"Drawn at {scale:.0%} ({DRAWING_FONT_PT * scale:.1f} pt text)." + (
+    page, scale = figure_page(*drawing_size(graph))
+    note = f"Drawn at {scale:.0%} ({DRAWING_FONT_PT * scale:.1f} pt text) on {page.upper()}." + (
         f" {figure.caption}" if figure.caption else ""
     )
     return [
+        NextPageTemplate(page),
         PageBreak(),
         Paragraph(escape(figure.title), styles["h2"]),
         Paragraph(escape(note), styles["note"]),
         XdotDrawing(graph, scale),
+        NextPageTemplate("a4"),
     ]
 
 
@@ -242,13 +256,14 @@ def _page_furniture(pack: AuditPack) -> Any:
             self.saveState()
             self.setFont(fonts.REGULAR, 8)
             self.setFillColorRGB(0.33, 0.33, 0.33)
-            top, bottom = PAGE_H - MARGIN + 8, MARGIN - 14
+            width, height = self._pagesize
+            top, bottom = height - MARGIN + 8, MARGIN - 14
             self.drawString(MARGIN, top, header_left)
-            self.drawRightString(PAGE_W - MARGIN, top, header_right)
-            self.line(MARGIN, top - 4, PAGE_W - MARGIN, top - 4)
-            self.line(MARGIN, bottom + 10, PAGE_W - MARGIN, bottom + 10)
+            self.drawRightString(width - MARGIN, top, header_right)
+            self.line(MARGIN, top - 4, width - MARGIN, top - 4)
+            self.line(MARGIN, bottom + 10, width - MARGIN, bottom + 10)
             self.drawString(MARGIN, bottom, footer_left)
-            self.drawRightString(PAGE_W - MARGIN, bottom, f"page {self._pageNumber} of {total}")
+            self.drawRightString(width - MARGIN, bottom, f"page {self._pageNumber} of {total}")
             self.restoreState()
 
     return PackCanvas
@@ -274,8 +289,16 @@ def write_pdf(pack: AuditPack, path: Path, fallback_png: Path | None = None) -> 
         creator="riseguard (reportlab)",
         keywords=f"{pack.document_number}, revision {pack.revision}, risk assessment, safety case",
     )
-    frame = Frame(MARGIN, MARGIN + 15, FRAME_W, PAGE_H - 2 * MARGIN - 30, id="body")
-    doc.addPageTemplates([PageTemplate(id="page", frames=[frame])])
+    doc.addPageTemplates(
+        [
+            PageTemplate(
+                id=name,
+                pagesize=(w, h),
+                frames=[Frame(MARGIN, MARGIN + 15, w - 2 * MARGIN, h - 2 * MARGIN - 30)],
+            )
+            for name, (w, h) in PAGES.items()
+        ]
+    )
     story = _cover_story(pack, styles)
     graphs = dict(zip(pack.figures, render_layouts([f.dot for f in pack.figures]), strict=True))
     for table in pack.tables:

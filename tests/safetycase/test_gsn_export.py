@@ -38,7 +38,7 @@ def test_yaml_has_the_gsn2x_structure(case: SafetyCase) -> None:
     for node_id, entry in doc.items():
         assert GSN2X_ID.match(node_id), node_id
         assert isinstance(entry["text"], str) and entry["text"]
-        assert set(entry) <= {"text", "supportedBy", "inContextOf", "undeveloped"}
+        assert set(entry) <= {"text", "supportedBy", "inContextOf", "undeveloped", "url"}
         for child in entry.get("supportedBy", []) + entry.get("inContextOf", []):
             assert child in doc, f"{node_id} refers to missing {child}"
     assert doc["G1"]["supportedBy"] == ["S1", "S2"]
@@ -47,6 +47,9 @@ def test_yaml_has_the_gsn2x_structure(case: SafetyCase) -> None:
     assert undeveloped == {n.id for n in case.nodes if n.undeveloped}
     assert all(doc[k].get("supportedBy") is None for k in undeveloped)
     assert any(k.startswith("Sn-EV-") for k in doc)
+    for node_id, entry in doc.items():  # each solution links to its evidence's row in the pack
+        if node_id.startswith("Sn-EV-"):
+            assert entry["url"] == f"audit-pack.html#{node_id[3:]}"
 
 
 def test_mermaid_has_every_node_and_edge(case: SafetyCase) -> None:
@@ -132,6 +135,22 @@ def test_a_register_with_awkward_cases_passes_the_gsn2x_rules(service: EvidenceS
             initial=Estimate(scores={"S": 1, "F": 1, "Ps": 1, "A": 1}),
         )
     )
+    from hazards.hazard import Control, ControlStep
+
+    many = tuple(
+        Control(step=ControlStep.SAFEGUARD, description=f"guard {i}") for i in range(1, 12)
+    )
+    for hazard_id in ("HZ-999", "HZ-1000"):  # C10 after C2, HZ-1000 after HZ-999
+        register.add(
+            HazardDraft(
+                id=hazard_id,
+                title="Guarded many times",
+                category=HazardCategory.MECHANICAL,
+                initial=Estimate(scores={"S": 1, "F": 1, "Ps": 1, "A": 1}),
+                controls=many,
+            )
+        )
+    service.add_document("guard 10 check", document_type="inspection", controls=["HZ-999:C10"])
     register.add_user("rita", Role.REVIEWER)
     rita = open_register(service.url, "rita")
     give_key(rita, register)
@@ -140,6 +159,13 @@ def test_a_register_with_awkward_cases_passes_the_gsn2x_rules(service: EvidenceS
     text = to_yaml(compute_safety_case(service))
     doc = yaml.safe_load(text)
     assert gsn2x_rule_violations(doc) == []
+    below = doc["G-HZ-999"]["supportedBy"]
+    assert below == [f"G-HZ-999-C{i}" for i in range(1, 12)]
+    goals = doc["S1"]["supportedBy"]
+    assert goals.index("G-HZ-999") < goals.index("G-HZ-1000")
+    assert goals.index("G-HZ-101") < goals.index("G-HZ-999")
+    evidence = doc["G-HZ-999-C10"]["supportedBy"]
+    assert len(evidence) == 1 and doc[evidence[0]]["url"].startswith("audit-pack.html#EV-")
     assert doc["module"]["charWrap"] > 0 and doc["module"]["name"]
     hazard_text = doc["G-HZ-100"]["text"]
     assert " *wet*" not in hazard_text and " _soiled_" not in hazard_text  # no emphasis
