@@ -108,8 +108,9 @@ def test_gsn_modules_are_legible_and_their_text_is_text(
 # --- XLSX -----------------------------------------------------------------------------------
 
 
-def _rows(ws: Worksheet) -> list[dict[str, object]]:
-    headers = [c.value for c in ws[4]]
+def _rows(ws: object) -> list[dict[str, object]]:
+    assert isinstance(ws, Worksheet)
+    headers = [str(c.value) for c in ws[4]]
     return [dict(zip(headers, (c.value for c in row), strict=True)) for row in ws.iter_rows(5)]
 
 
@@ -140,7 +141,7 @@ def test_xlsx_r_is_a_formula_of_the_scores_and_bands_are_labels(
             assert isinstance(formula, str) and formula.startswith("=")
             assert _evaluate(formula, ws) == score.risk
             assert row["Band"] == method.band(score.band).label
-    assert "alarp" not in {r["Band"] for r in _rows(wb["Initial analysis"])}  # type: ignore[arg-type]
+    assert "alarp" not in {r["Band"] for r in _rows(wb["Initial analysis"])}
 
 
 def test_xlsx_sheets_print_with_titles_headers_and_footers(
@@ -155,8 +156,10 @@ def test_xlsx_sheets_print_with_titles_headers_and_footers(
         ws = wb[name]
         assert isinstance(ws, Worksheet)
         assert ws.print_title_rows == "$4:$4", name  # the header row repeats on each page
-        assert ws.oddFooter.right.text == "Page &P of &N", name
-        assert ws.oddHeader.left.text is not None and "RG-RA-001 rev. E" in ws.oddHeader.left.text
+        footer, header = ws.oddFooter, ws.oddHeader
+        assert footer is not None and header is not None
+        assert footer.right.text == "Page &P of &N", name
+        assert header.left.text is not None and "RG-RA-001 rev. E" in header.left.text
     cover = {r[0].value: r[1].value for r in wb["Cover"].iter_rows(3) if r[0].value}
     assert cover["Software version"] == service.running
     assert str(cover["Audit chain"]).startswith("INTACT")
@@ -169,16 +172,16 @@ def test_xlsx_sheets_print_with_titles_headers_and_footers(
 def test_xlsx_carries_the_analyses_results(pack: tuple[EvidenceService, Path]) -> None:
     _, out = pack
     wb = load_workbook(out / "audit-pack.xlsx")
-    trees = {str(r["Tree"]): r for r in _rows(wb["Fault trees"])}  # type: ignore[arg-type]
+    trees = {str(r["Tree"]): r for r in _rows(wb["Fault trees"])}
     for linked in example_analyses().trees:
         row = trees[linked.tree.name]
         assert row["P exact"] == f"{linked.analysis.probability_exact:.4g}"
         assert row["Cut sets"] == len(linked.analysis.minimal_cut_sets)
-    fmea = _rows(wb["FMEA"])  # type: ignore[arg-type]
+    fmea = _rows(wb["FMEA"])
     sheet = example_analyses().fmea
     assert sheet is not None
     assert [r["FM"] for r in fmea] == [r.mode.id for r in sheet.rated()]
-    sf = _rows(wb["Safety functions"])  # type: ignore[arg-type]
+    sf = _rows(wb["Safety functions"])
     assert {r["Verdict"] for r in sf} <= {"PL ≥ PLr", "PL < PLr", "no verdict"}
     assert all(str(r["SF"]).startswith("SF-") for r in sf)
 
