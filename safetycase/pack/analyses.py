@@ -137,12 +137,16 @@ _LABEL = re.compile(r'label="((?:[^"\\]|\\.)*)"')
 
 
 def _wrapped(dot: str, font: str) -> str:
-    """The tree's DOT with its node labels wrapped (a tree of long one-line labels is too
-    wide for a page) and its text in the pack's font."""
+    """The tree's DOT with its node labels wrapped at spaces (a tree of long one-line labels
+    is too wide for a page; names stay whole) and its text in the pack's font."""
 
     def wrap(match: re.Match[str]) -> str:
         lines = match.group(1).split("\\n")
-        out = [part for line in lines for part in (textwrap.wrap(line, LABEL_WIDTH) or [""])]
+        out = [
+            part
+            for line in lines
+            for part in (textwrap.wrap(line, LABEL_WIDTH, break_long_words=False) or [""])
+        ]
         return 'label="' + "\\n".join(out) + '"'
 
     head, mark, body = dot.partition("  node [")

@@ -66,13 +66,17 @@ class XdotDrawing(Flowable):  # type: ignore[misc]
         canvas = self.canv
         canvas.saveState()
         canvas.scale(self.scale, self.scale)
-        state: dict[str, Any] = {
-            "pen": colors.black,
-            "fill": None,
-            "font": fonts.REGULAR,
-            "pt": 10.0,
-        }
         for ops in _operations(self.graph):
+            # xdot: every object's list starts from the default state (black pen, no fill,
+            # width 1, solid line), so a thick red node does not leak into the next one
+            state: dict[str, Any] = {
+                "pen": colors.black,
+                "fill": None,
+                "font": fonts.REGULAR,
+                "pt": 14.0,
+            }
+            canvas.setLineWidth(1)
+            canvas.setDash()
             for op in ops:
                 self._op(canvas, op, state)
         canvas.restoreState()
