@@ -14,6 +14,7 @@ import os
 import shutil
 import tempfile
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Literal
 
@@ -27,6 +28,8 @@ from safetycase.gsn_export import (
     DiagramFormat,
     dot_available,
     render_diagram,
+    render_layouts,
+    render_svgs,
     to_yaml,
 )
 from safetycase.pack.collect import collect
@@ -125,29 +128,36 @@ def _write_pack(
     from safetycase.pack.pdf import write_pdf
     from safetycase.pack.xlsx import write_xlsx
 
-    svg = folder / "safety-case.svg"
-    _diagram(pack.case, svg, "svg", diagram)
-    written = [svg]
-    png = folder / "safety-case.png"
-    if "pdf" in formats and not pack.figures:  # no Graphviz: the PDF shows the fallback's PNG
-        _diagram(pack.case, png, "png", diagram)
-        written.append(png)
-    for name, document in (
-        (HEAD_FILE, json.dumps(_head_document(pack), indent=2) + "\n"),
-        (SIGNATURES_FILE, _signatures_json(pack)),
-        (GSN_FILE, to_yaml(pack.case)),
-    ):
-        write_text_atomically(folder / name, document)
-        written.append(folder / name)
-    writers: dict[str, Callable[[Path], None]] = {
-        "xlsx": lambda tmp: write_xlsx(pack, tmp),
-        "html": lambda tmp: write_html(pack, tmp, svg),
-        "pdf": lambda tmp: write_pdf(pack, tmp, None if pack.figures else png),
-    }
-    for fmt in dict.fromkeys(formats):
-        target = folder / f"audit-pack.{fmt}"
-        write_atomically(target, writers[fmt])
-        written.append(target)
+    svg, png = folder / "safety-case.svg", folder / "safety-case.png"
+    chosen = sorted(dict.fromkeys(formats), key=("xlsx", "html", "pdf").index)
+    trees = [f for f in pack.figures if f.fault_tree]
+    with ThreadPoolExecutor(max_workers=3) as pool:  # Graphviz runs while Python writes
+        svg_job = pool.submit(_diagram, pack.case, svg, "svg", diagram)
+        layouts = pool.submit(render_layouts, [f.dot for f in pack.figures])
+        tree_svgs = pool.submit(render_svgs, [f.dot for f in trees])
+        written = [svg]
+        if "pdf" in chosen and not pack.figures:  # no Graphviz: the PDF shows the fallback's
+            _diagram(pack.case, png, "png", diagram)
+            written.append(png)
+        for name, document in (
+            (HEAD_FILE, json.dumps(_head_document(pack), indent=2) + "\n"),
+            (SIGNATURES_FILE, _signatures_json(pack)),
+            (GSN_FILE, to_yaml(pack.case)),
+        ):
+            write_text_atomically(folder / name, document)
+            written.append(folder / name)
+        writers: dict[str, Callable[[Path], None]] = {
+            "xlsx": lambda tmp: write_xlsx(pack, tmp),
+            "html": lambda tmp: write_html(pack, tmp, svg, tree_svgs.result()),
+            "pdf": lambda tmp: write_pdf(
+                pack, tmp, None if pack.figures else png, layouts.result()
+            ),
+        }
+        svg_job.result()
+        for fmt in chosen:
+            target = folder / f"audit-pack.{fmt}"
+            write_atomically(target, writers[fmt])
+            written.append(target)
     return [p.name for p in written]
 
 

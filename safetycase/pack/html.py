@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import html
+from collections.abc import Sequence
 from pathlib import Path
 
 from hazards.limits import xml_safe
@@ -98,8 +99,11 @@ def _svg_img(svg: str, alt: str) -> str:
     return f'<div class="diagram"><img alt="{html.escape(alt)}" src="{source}"></div>'
 
 
-def write_html(pack: AuditPack, path: Path, case_svg: Path) -> None:
-    """Write the HTML file into `path` (the caller makes the write atomic)."""
+def write_html(
+    pack: AuditPack, path: Path, case_svg: Path, tree_svgs: Sequence[str] | None = None
+) -> None:
+    """Write the HTML file into `path` (the caller makes the write atomic); `tree_svgs` are the
+    fault trees drawn when already made (else drawn here)."""
     rows = []
     for key, value in pack.cover:
         cls = ""
@@ -112,7 +116,11 @@ def write_html(pack: AuditPack, path: Path, case_svg: Path) -> None:
     trees: list[Figure] = [f for f in pack.figures if f.fault_tree]
     tree_html = "".join(
         f"<h3>{html.escape(f.title)}</h3>{_svg_img(svg, f.title)}"
-        for f, svg in zip(trees, render_svgs([f.dot for f in trees]), strict=True)
+        for f, svg in zip(
+            trees,
+            render_svgs([f.dot for f in trees]) if tree_svgs is None else tree_svgs,
+            strict=True,
+        )
     )
     tables = "".join(
         _table(t, anchors) + (tree_html if t.name == "Fault trees" else "") for t in pack.tables

@@ -100,13 +100,17 @@ class _Layout:
         self.widths = [fixed.get(i, max(rest, 0) * rel[i] / share) for i in range(n)]
 
     def cell(self, value: Cell, col: int) -> Any:
-        """A cell: ids as plain strings (never wrapped), text as a wrapping paragraph (broken
-        anywhere when one of its words is wider than the column)."""
+        """A cell: ids, and text that fits on one line, as plain strings (never wrapped); longer
+        text as a wrapping paragraph (broken anywhere when a word is wider than the column)."""
         from reportlab.pdfbase.pdfmetrics import stringWidth
         from reportlab.platypus import Paragraph
 
         text = _text(value)
         if col in self.table.id_columns:
+            return text
+        if "\n" not in text and stringWidth(text, fonts.REGULAR, TABLE_FONT_PT) <= (
+            self.widths[col] - 6
+        ):
             return text
         words = text.split()
         widest = max((stringWidth(w, fonts.REGULAR, TABLE_FONT_PT) for w in words), default=0)
@@ -269,8 +273,14 @@ def _page_furniture(pack: AuditPack) -> Any:
     return PackCanvas
 
 
-def write_pdf(pack: AuditPack, path: Path, fallback_png: Path | None = None) -> None:
-    """Write the pack as a PDF into `path` (the caller makes the write atomic)."""
+def write_pdf(
+    pack: AuditPack,
+    path: Path,
+    fallback_png: Path | None = None,
+    layouts: Sequence[dict[str, Any]] | None = None,
+) -> None:
+    """Write the pack as a PDF into `path` (the caller makes the write atomic); `layouts` are
+    the figures' Graphviz layouts when already made (else laid out here)."""
     from reportlab.platypus import Frame, Image, PageBreak, PageTemplate
     from reportlab.platypus.doctemplate import BaseDocTemplate
 
@@ -300,7 +310,9 @@ def write_pdf(pack: AuditPack, path: Path, fallback_png: Path | None = None) -> 
         ]
     )
     story = _cover_story(pack, styles)
-    graphs = dict(zip(pack.figures, render_layouts([f.dot for f in pack.figures]), strict=True))
+    if layouts is None:
+        layouts = render_layouts([f.dot for f in pack.figures])
+    graphs = dict(zip(pack.figures, layouts, strict=True))
     for table in pack.tables:
         story += [PageBreak(), *_table_story(table, styles)]
         if table.name == "Fault trees":

@@ -300,3 +300,22 @@ def test_a_failing_format_leaves_no_partial_pack(
         ["safety-case.svg", "head.json", "signatures.json", "safety-case.yaml", "audit-pack.xlsx"]
     )
     assert all(p.parent == out and p.is_file() for p in written)
+
+
+def test_without_graphviz_the_pdf_shows_the_fallback_drawing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from safetycase import gsn_export
+    from safetycase.figures.gsn_tree import draw_tree
+    from safetycase.pack import export
+
+    monkeypatch.setattr(gsn_export, "dot_available", lambda: False)
+    monkeypatch.setattr(export, "dot_available", lambda: False)
+    service = open_evidence(f"sqlite:///{tmp_path / 'r.db'}", "alice")
+    written = export_audit(service, tmp_path / "out", ["pdf", "html"], diagram=draw_tree)
+    assert "safety-case.png" in {p.name for p in written}
+    reader = PdfReader(tmp_path / "out" / "audit-pack.pdf")
+    pages = [p.extract_text() for p in reader.pages]
+    assert f"page {len(pages)} of {len(pages)}" in pages[-1]
+    assert len(reader.pages[-1].images) == 1  # the fallback's drawing of the whole case
+    assert not any("Safety case — module" in text for text in pages)  # no Graphviz modules

@@ -129,6 +129,33 @@ def test_export_audit_formats(cli: Invoke, tmp_path: Path) -> None:
     assert not (tmp_path / "other").exists()
 
 
+def test_export_audit_document_control_options(cli: Invoke, tmp_path: Path) -> None:
+    out = tmp_path / "pack"
+    done = cli(
+        "export",
+        "audit",
+        "--out",
+        str(out),
+        "--format",
+        "html",
+        "--document-number",
+        "RG-RA-042",
+        "--revision",
+        "B",
+        "--approved-by",
+        "Dr. Quality",
+    )
+    assert done.exit_code == 0, done.output
+    body = (out / "audit-pack.html").read_text(encoding="utf-8")
+    assert "RG-RA-042 rev. B" in body and "<td>Dr. Quality</td>" in body
+    assert json.loads((out / "head.json").read_text())["revision"] == "B"
+    for option, name in (("--analyses", "missing.toml"), ("--rationales", "missing.toml")):
+        refused = cli("export", "audit", "--out", str(tmp_path / "x"), option, name)
+        assert refused.exit_code == 2 and "missing.toml: cannot be read" in refused.stderr
+        assert len(refused.stderr.strip().splitlines()) == 1
+        assert not (tmp_path / "x").exists()  # nothing half-written
+
+
 def test_plot_writes_the_evidence_figures(cli: Invoke, tmp_path: Path) -> None:
     cli("evidence", "add-cycle", "--duration", "8.3")
     cli("evidence", "add-cycle", "--campaign", "EV-0001", "--duration", "8.4")
