@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import html
+import re
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -24,7 +25,7 @@ h1 { margin-bottom: 0.2em; } h2 { margin-top: 2em; border-bottom: 2px solid #ccd
 table { border-collapse: collapse; width: 100%; font-size: 12px; }
 th, td { border: 1px solid #bbb; padding: 3px 5px; vertical-align: top; text-align: left; }
 th { background: #ddebf7; }
-td.id { white-space: nowrap; }
+td.id, span.nw { white-space: nowrap; }
 table.cover td:first-child { font-weight: bold; width: 14em; }
 td.low { background: #c6efce; } td.alarp { background: #ffeb9c; }
 td.intolerable { background: #ffc7ce; }
@@ -44,10 +45,22 @@ def _anchor(name: str) -> str:
     return name.lower().replace(" ", "-")
 
 
+_ID_IN_TEXT = re.compile(r"\b[A-Z]{2,}-[0-9]{3,}(?::C[0-9]+)?\b|\bSF-[A-Z]+\b")
+
+
+def _text(text: str) -> str:
+    """Escaped text whose ids (`HZ-001`, `HZ-001:C2`, `EV-0003`, `SF-SYNC`) never break at
+    their hyphen: each sits in a span that does not wrap (the text itself is unchanged)."""
+    return _ID_IN_TEXT.sub(
+        lambda m: f'<span class="nw">{m.group()}</span>', html.escape(xml_safe(text))
+    )
+
+
 def _cell(text: str, classes: list[str], anchor: str | None = None) -> str:
     cls = f' class="{" ".join(classes)}"' if classes else ""
     ident = f' id="{html.escape(anchor)}"' if anchor else ""
-    return f"<td{cls}{ident}>{html.escape(xml_safe(text))}</td>"
+    body = html.escape(xml_safe(text)) if "id" in classes else _text(text)
+    return f"<td{cls}{ident}>{body}</td>"
 
 
 def _grid(table: Table, anchors: set[str] | None = None) -> str:

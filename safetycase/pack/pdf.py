@@ -284,8 +284,17 @@ def write_pdf(
     from reportlab.platypus import Frame, Image, PageBreak, PageTemplate
     from reportlab.platypus.doctemplate import BaseDocTemplate
 
+    class PackDocument(BaseDocTemplate):  # type: ignore[misc]
+        """Each section heading becomes an entry of the PDF's outline (bookmarks)."""
+
+        def afterFlowable(self, flowable: Any) -> None:  # noqa: N802 (reportlab's name)
+            if getattr(flowable, "style", None) is not None and flowable.style.name == "h2":
+                key = f"s{id(flowable)}"
+                self.canv.bookmarkPage(key)
+                self.canv.addOutlineEntry(flowable.getPlainText(), key, level=0)
+
     styles = _styles()
-    doc = BaseDocTemplate(
+    doc = PackDocument(
         str(path),
         pagesize=(PAGE_W, PAGE_H),
         leftMargin=MARGIN,

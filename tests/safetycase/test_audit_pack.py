@@ -51,6 +51,9 @@ def test_pdf_metadata_names_the_document(pack: tuple[EvidenceService, Path]) -> 
     assert meta.title == "Risk assessment and safety case of the sit-to-stand robot — audit pack"
     assert meta.author == "alice"  # prepared by the exporting user
     assert meta.subject is not None and meta.subject.startswith("RG-RA-001 rev. E")
+    outline = [item.title for item in PdfReader(out / "audit-pack.pdf").outline]  # type: ignore[union-attr]
+    assert "Risk assessment sheet — initial analysis (before measures)" in outline
+    assert "Safety case — module G-HZ-001 (under S1)" in outline
 
 
 @needs_dot
@@ -215,7 +218,8 @@ def test_html_is_one_file_with_ids_that_never_wrap(pack: tuple[EvidenceService, 
     assert "INTACT — audit trail intact:" in body
     assert "data:image/svg+xml;base64," in body
     assert 'src="http' not in body and "<link " not in body
-    assert "td.id { white-space: nowrap; }" in body
+    assert "td.id, span.nw { white-space: nowrap; }" in body
+    assert '<span class="nw">HZ-011:C1</span> [design]' in body  # ids inside running text too
     assert '<td class="id" id="HZ-001">HZ-001</td>' in body  # the gsn2x url target
     assert re.search(r'<td class="id" id="EV-0001">EV-0001</td>', body)
     assert body.count('id="HZ-001"') == 1
