@@ -175,32 +175,37 @@ def bands_section(method: RiskMethod, hazards: Sequence[Hazard]) -> Section:
     )
 
 
-def _register_scope(register: Any) -> list[tuple[str, str]]:
-    """The register's ISO 12100 §5.3 fields (limits of use, space, time; intended use and
-    foreseeable misuse) where it has them; `scope()` is the register service's, when present."""
-    reader = getattr(register, "scope", None)
+SCOPE_ITEMS: tuple[tuple[str, str], ...] = (
+    ("intended_use", "Intended use"),
+    ("foreseeable_misuse", "Reasonably foreseeable misuse"),
+    ("use", "Use limits (ISO 12100 §5.3.2)"),
+    ("space", "Space limits (§5.3.3)"),
+    ("time", "Time limits (§5.3.4)"),
+)
+
+
+def _register_limits(register: Any) -> dict[str, str]:
+    """The register's ISO 12100 §5.3 items (`machine_limits()`, where the register service has
+    it), by field name; empty for a register that keeps none."""
+    reader = getattr(register, "machine_limits", None)
     if not callable(reader):
-        return []
+        return {}
     found = reader()
-    items = found.items() if isinstance(found, dict) else found
-    return [(str(k), str(v)) for k, v in items if str(v).strip()]
+    data = found.model_dump() if hasattr(found, "model_dump") else dict(found)
+    return {str(k): str(v) for k, v in data.items() if v is not None}
 
 
 def scope_section(register: Any, intended_use: str) -> Section:
-    """Scope and limits of use: the register's fields, or a plain "not recorded" for each."""
-    lines = _register_scope(register)
-    if not lines:
-        lines = [
-            ("Limits of use (ISO 12100 §5.3.2)", NOT_RECORDED),
-            ("Space limits (§5.3.3)", NOT_RECORDED),
-            ("Time limits (§5.3.4)", NOT_RECORDED),
-            ("Reasonably foreseeable misuse", NOT_RECORDED),
-        ]
+    """Scope and limits of use: each §5.3 item from the register, or a plain "not recorded"."""
+    limits = _register_limits(register)
+    lines = tuple(
+        (label, limits.get(key, "").strip() or NOT_RECORDED) for key, label in SCOPE_ITEMS
+    )
     return Section(
         name="Scope",
         title="Scope and limits of use",
         note="Intended use argued in the safety case (context C1): " + intended_use,
-        lines=tuple(lines),
+        lines=lines,
     )
 
 

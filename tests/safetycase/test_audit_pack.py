@@ -323,3 +323,21 @@ def test_without_graphviz_the_pdf_shows_the_fallback_drawing(
     assert f"page {len(pages)} of {len(pages)}" in pages[-1]
     assert len(reader.pages[-1].images) == 1  # the fallback's drawing of the whole case
     assert not any("Safety case — module" in text for text in pages)  # no Graphviz modules
+
+
+def test_scope_lines_come_from_the_register_limits_where_it_has_them() -> None:
+    from safetycase.pack.front import NOT_RECORDED, scope_section
+
+    class Limits:
+        def model_dump(self) -> dict[str, str]:
+            return {"intended_use": "sit-to-stand transfers", "space": "", "time": "10 years"}
+
+    class Register:
+        def machine_limits(self) -> Limits:
+            return Limits()
+
+    lines = dict(scope_section(Register(), "C1").lines)
+    assert lines["Intended use"] == "sit-to-stand transfers"
+    assert lines["Time limits (§5.3.4)"] == "10 years"
+    assert lines["Space limits (§5.3.3)"] == NOT_RECORDED  # blank: said plainly
+    assert set(dict(scope_section(object(), "C1").lines).values()) == {NOT_RECORDED}
