@@ -83,7 +83,7 @@ def fmea_sheet(sheet: Worksheet, source: str) -> Table:
         band_codes=tuple(codes),
         id_columns=(0, 12),
         anchor_column=0,
-        widths=(4, 7, 8, 9, 9, 9, 9, 2, 2, 2, 3, 2.5, 7, 3, 6, 14),
+        widths=(4, 8.5, 8, 9, 9, 9, 9, 2, 2, 2, 3, 2.5, 7, 3, 6, 12.5),
     )
 
 
