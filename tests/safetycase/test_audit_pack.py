@@ -173,7 +173,9 @@ def test_xlsx_sheets_print_with_titles_headers_and_footers(
 
 
 def test_xlsx_carries_the_analyses_results(pack: tuple[EvidenceService, Path]) -> None:
-    _, out = pack
+    from safetycase.completeness import build_matrix, example_rationales
+
+    service, out = pack
     wb = load_workbook(out / "audit-pack.xlsx")
     trees = {str(r["Tree"]): r for r in _rows(wb["Fault trees"])}
     for linked in example_analyses().trees:
@@ -187,6 +189,16 @@ def test_xlsx_carries_the_analyses_results(pack: tuple[EvidenceService, Path]) -
     sf = _rows(wb["Safety functions"])
     assert {r["Verdict"] for r in sf} <= {"PL ≥ PLr", "PL < PLr", "no verdict"}
     assert all(str(r["SF"]).startswith("SF-") for r in sf)
+    matrix = build_matrix(service.register.hazards(), example_rationales())
+    rows = {str(r["Hazard type"]): r for r in _rows(wb["Completeness"])}
+    for cell in matrix.cells:
+        shown = rows[cell.category.value][cell.phase.value]
+        if cell.gap:
+            assert shown == "GAP"
+        elif cell.hazards:
+            assert str(shown).startswith(", ".join(cell.hazards))
+        else:
+            assert shown == "n/a"
 
 
 @pytest.mark.skipif(shutil.which("libreoffice") is None, reason="libreoffice is not installed")
