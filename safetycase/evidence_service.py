@@ -18,6 +18,7 @@ from sqlalchemy.orm import Session
 from hazards.audit import AuditReport, utc_now
 from hazards.errors import NotFound, PermissionDenied, StorageError
 from hazards.persistence import write_engine
+from hazards.replay import Replayed
 from hazards.repository import Repository
 from hazards.roles import Role
 from hazards.service import RegisterService, open_register
@@ -143,9 +144,20 @@ class EvidenceService:
     # --- reads -------------------------------------------------------------------------
 
     def verify(self) -> AuditReport:
-        """The register's chain and replay check, and the evidence tables against their events
-        (in the same snapshot): intact with a count, or the first record that disagrees."""
-        return self.register.replay(first_evidence_disagreement)[0]
+        """The register's chain and replay check, and the safety case's tables (evidence,
+        safety-function records, FMEA) against their events in the same snapshot: intact with
+        a count, or the first record that disagrees."""
+        from safetycase.fmea.store import first_fmea_disagreement
+        from safetycase.sf_service import first_sf_disagreement
+
+        def tables(session: Session, replayed: Replayed) -> str | None:
+            return (
+                first_evidence_disagreement(session, replayed)
+                or first_sf_disagreement(session, replayed)
+                or first_fmea_disagreement(session, replayed)
+            )
+
+        return self.register.replay(tables)[0]
 
     def list_evidence(
         self,
@@ -531,8 +543,12 @@ def open_evidence(
 ) -> EvidenceService:
     """Open the register at `url` (or `RISEGUARD_DB`, or the default file) and its evidence."""
     register = open_register(url, user, create=create)
+    from safetycase.fmea.store import seed_example_fmea
+
     try:
         migrate(register.engine)
     except OperationalError as exc:
         raise StorageError(f"{register.url}: cannot open: {exc.orig}") from None
-    return EvidenceService(register)
+    service = EvidenceService(register)
+    seed_example_fmea(service)  # the example register's EXAMPLE worksheet, once
+    return service

@@ -2,8 +2,9 @@
 
 Every evidence event carries `state`, the SHA-256 of the record's rows after the change (its
 `sc_evidence` row, its cycles, its readings). `audit verify` compares the digest of each
-record as stored with the `state` of its newest event, so a direct edit of the evidence
-tables (a failing result set to pass, a cycle deleted) is named like one of the register's.
+record as stored with the `state` of its newest event (safetycase/chain_state.py), so a direct
+edit of the evidence tables (a failing result set to pass, a cycle deleted) is named like one
+of the register's.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from hazards.replay import Replayed, state_digest
+from safetycase.chain_state import Recorded, first_state_disagreement
 from safetycase.persistence import CycleRow, EvidenceRow, TemperatureRow
 
 
@@ -47,23 +49,12 @@ def record_state(session: Session, evidence_id: str) -> str:
 
 def first_evidence_disagreement(session: Session, replayed: Replayed) -> str | None:
     """The first evidence record whose rows differ from its newest event, as one line."""
-    stored = _rows(session, None)
-    for evidence_id in sorted(set(stored) | set(replayed.evidence)):
-        seq = replayed.last.get(f"evidence:{evidence_id}")
-        if evidence_id not in stored:
-            return (
-                f"sc_evidence {evidence_id}: missing, but the audit trail has it (last event "
-                f"#{seq}): the table was changed outside the register"
-            )
-        if evidence_id not in replayed.evidence:
-            return (
-                f"sc_evidence {evidence_id}: a record no event added: the table was changed "
-                f"outside the register"
-            )
-        want = replayed.evidence[evidence_id]
-        if want is not None and state_digest(stored[evidence_id]) != want:
-            return (
-                f"sc_evidence {evidence_id}: its rows (record, cycles or readings) differ from "
-                f"its last event #{seq}: the table was changed outside the register"
-            )
-    return None
+    recorded = {
+        f"evidence:{eid}": Recorded(
+            replayed.last[f"evidence:{eid}"], "evidence", "", "", None, {"state": state}
+        )
+        for eid, state in replayed.evidence.items()
+    }
+    return first_state_disagreement(
+        "sc_evidence", _rows(session, None), recorded, entity=lambda k: f"evidence:{k}"
+    )

@@ -98,6 +98,44 @@ class SafetyFunctionRow(Base):
     updated_at: Mapped[str] = mapped_column(String(40))
 
 
+class FmeaSheetRow(Base):
+    """The FMEA worksheet of the register: its revision (every change adds one) and method."""
+
+    __tablename__ = "sc_fmea_sheets"
+
+    id: Mapped[str] = mapped_column(String(32), primary_key=True)
+    revision: Mapped[int] = mapped_column(Integer)
+    method: Mapped[str] = mapped_column(String(64))
+    updated_by: Mapped[str] = mapped_column(String(128))
+    updated_at: Mapped[str] = mapped_column(String(40))
+
+
+class FmeaModeRow(Base):
+    """One failure mode (a worksheet row) as JSON, its place in the sheet, its last change."""
+
+    __tablename__ = "sc_fmea_modes"
+
+    id: Mapped[str] = mapped_column(String(32), primary_key=True)
+    sheet: Mapped[str] = mapped_column(String(32), ForeignKey("sc_fmea_sheets.id"), index=True)
+    position: Mapped[int] = mapped_column(Integer)
+    data: Mapped[str] = mapped_column(Text)
+    revision: Mapped[int] = mapped_column(Integer)  # the sheet revision of its last change
+    updated_by: Mapped[str] = mapped_column(String(128))
+    updated_at: Mapped[str] = mapped_column(String(40))
+
+
+class FmeaSignatureRow(Base):
+    """A signed review or acceptance of a worksheet revision (hazards' Signature as JSON)."""
+
+    __tablename__ = "sc_fmea_signatures"
+
+    sheet: Mapped[str] = mapped_column(
+        String(32), ForeignKey("sc_fmea_sheets.id"), primary_key=True
+    )
+    position: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=False)
+    data: Mapped[str] = mapped_column(Text)
+
+
 def _alembic_config(connection: Connection) -> Config:
     """Alembic configured in code: this package's scripts and version table, a live connection."""
     config = Config()

@@ -1,9 +1,11 @@
 """The safety-function records of a register: read, edited with a revision check, audited.
 
 The records live in `sc_safety_functions` next to the evidence. A register that has none gets
-the seeded EXAMPLE records on first read (one per safety function). An edit names the revision
-it was made on (a stale one is refused, as for hazards), is allowed to engineers and admins,
-and appends an event with the record before and after to the register's audit chain.
+the seeded EXAMPLE records on first read (one per safety function, each an event). An edit
+names the revision it was made on (a stale one is refused, as for hazards), is allowed to
+engineers and admins, and appends an event with the record before and after to the register's
+audit chain. Every event carries `state`, the digest of the stored row after it, which
+`audit verify` compares with the row (`first_sf_disagreement`).
 """
 
 from __future__ import annotations
@@ -12,11 +14,14 @@ import json
 from typing import Any
 
 from sqlalchemy import select
+from sqlalchemy.orm import Session
 
 from hazards.audit import utc_now
 from hazards.errors import NotFound, PermissionDenied, StaleRevision
+from hazards.replay import Replayed, state_digest
 from hazards.repository import canonical
 from hazards.roles import Role
+from safetycase.chain_state import Recorded, first_state_disagreement, newest_events
 from safetycase.evidence_service import EvidenceService
 from safetycase.functional_safety.records import (
     SafetyFunctionRecord,
@@ -26,9 +31,67 @@ from safetycase.functional_safety.records import (
     verdict,
 )
 from safetycase.persistence import SafetyFunctionRow
+from supervisor.faults import SafetyFunction
 
 EDIT_ROLES = frozenset({Role.ENGINEER, Role.ADMIN})
 EDIT_ACTION = "edit-safety-function"
+SEED_ACTION = "seed-safety-function"
+SEEDER = "(seed)"
+
+
+def _row_data(session: Session, sf_id: str | None = None) -> dict[str, dict[str, Any]]:
+    """Each stored row as plain data (what a `state` digest covers), by id."""
+    query = select(*SafetyFunctionRow.__table__.columns)
+    if sf_id is not None:
+        query = query.where(SafetyFunctionRow.id == sf_id)
+    return {r.id: dict(r._mapping) for r in session.connection().execute(query)}
+
+
+def _state(session: Session, sf_id: str) -> str:
+    session.flush()
+    return state_digest(_row_data(session, sf_id)[sf_id])
+
+
+def _seeded_before_events(sf_id: str, row: dict[str, Any]) -> bool:
+    """A row seeded before seeding was an event: revision 1 by the seed, the example record."""
+    seeds = {r.id: canonical(r.model_dump(mode="json")) for r in example_records()}
+    return bool(
+        row["revision"] == 1 and row["updated_by"] == SEEDER and seeds.get(sf_id) == row["data"]
+    )
+
+
+def _expected(sf_id: str, event: Recorded) -> str | None:
+    """The row an edit event without `state` describes (its `after` is the whole record)."""
+    if event.action != EDIT_ACTION or not isinstance(event.after, dict):
+        return None
+    row = {
+        "id": sf_id,
+        "revision": event.revision,
+        "data": canonical(event.after),
+        "updated_by": event.actor,
+        "updated_at": event.at,
+    }
+    return state_digest(row)
+
+
+def first_sf_disagreement(session: Session, replayed: Replayed) -> str | None:
+    """The first safety-function record whose row differs from its newest event, as one line."""
+    rows = _row_data(session)
+    ids = set(rows) | {e for e in replayed.last if e in _SF_IDS}
+    recorded = {
+        e: r for e, r in newest_events(session, replayed, ids).items() if r.action in _SF_ACTIONS
+    }
+    return first_state_disagreement(
+        "sc_safety_functions",
+        rows,
+        recorded,
+        expected=_expected,
+        unrecorded_ok=_seeded_before_events,
+    )
+
+
+_SF_IDS = frozenset(str(sf) for sf in SafetyFunction)
+_SF_ACTIONS = frozenset({EDIT_ACTION, SEED_ACTION})
 
 
 class StoredRecord:
@@ -56,15 +119,18 @@ class SafetyFunctionService:
                 return
             now = utc_now()
             for record in example_records():
+                data = record.model_dump(mode="json")
                 session.add(
                     SafetyFunctionRow(
                         id=record.id,
                         revision=1,
-                        data=canonical(record.model_dump(mode="json")),
-                        updated_by="(seed)",
+                        data=canonical(data),
+                        updated_by=SEEDER,
                         updated_at=now,
                     )
                 )
+                after = {"record": data, "state": _state(session, record.id)}
+                repo.append(now, SEEDER, SEED_ACTION, str(record.id), 1, None, after)
 
     def records(self) -> list[StoredRecord]:
         """Every record, by id (seeded on first read)."""
@@ -113,5 +179,6 @@ class SafetyFunctionService:
             now = utc_now()
             row.data, row.revision = canonical(data), row.revision + 1
             row.updated_by, row.updated_at = user_name, now
-            repo.append(now, user_name, EDIT_ACTION, sf_id, row.revision, before, data)
+            after = {**data, "state": _state(repo.session, sf_id)}
+            repo.append(now, user_name, EDIT_ACTION, sf_id, row.revision, before, after)
             return StoredRecord(record, row.revision, user_name, now)

@@ -119,6 +119,17 @@ def _mode(cells: dict[str, str], where: str) -> FailureMode:
         raise FmeaError(f"{where}, column {_column_of(err['loc'])}: {err['msg']}") from None
 
 
+def parse_mode(cells: dict[str, str], where: str) -> FailureMode:
+    """One failure mode from its cells by column (FmeaError naming `where` and the column)."""
+    return _mode(cells, where)
+
+
+def mode_cells(m: FailureMode) -> dict[str, str]:
+    """The cells of one failure mode by column, as a sheet writes them (no RPN, no AP)."""
+    values = _row_cells(m)
+    return {c: str(v) for c, v in zip(COLUMNS, values, strict=False)}
+
+
 def parse_rows(rows: list[list[str]], source: str, method: FmeaMethod) -> Worksheet:
     """A worksheet from a header row and data rows (FmeaError naming row and column)."""
     if not rows:
@@ -185,28 +196,28 @@ def _cells(sheet: Worksheet) -> list[list[str | int | float]]:
     by_id = {r.mode.id: r for r in sheet.rated()}
     for m in sheet.modes:
         rated = by_id[m.id]
-        rows.append(
-            [
-                m.id,
-                m.item,
-                m.function,
-                m.failure_mode,
-                m.local_effect,
-                m.end_effect,
-                m.cause,
-                m.severity,
-                m.occurrence,
-                m.detection,
-                m.safety_function.value if m.safety_function else "",
-                "" if m.diagnostic_coverage is None else m.diagnostic_coverage,
-                " ".join(m.hazards),
-                _actions_cell(m.actions),
-                "yes" if m.example else "no",
-                rated.rpn,
-                rated.priority.value,
-            ]
-        )
+        rows.append([*_row_cells(m), rated.rpn, rated.priority.value])
     return rows
+
+
+def _row_cells(m: FailureMode) -> list[str | int | float]:
+    return [
+        m.id,
+        m.item,
+        m.function,
+        m.failure_mode,
+        m.local_effect,
+        m.end_effect,
+        m.cause,
+        m.severity,
+        m.occurrence,
+        m.detection,
+        m.safety_function.value if m.safety_function else "",
+        "" if m.diagnostic_coverage is None else m.diagnostic_coverage,
+        " ".join(m.hazards),
+        _actions_cell(m.actions),
+        "yes" if m.example else "no",
+    ]
 
 
 def worksheet_csv(sheet: Worksheet) -> bytes:
