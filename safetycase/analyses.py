@@ -8,10 +8,14 @@ and the hazards its top event stands for:
     file = "seat-drops.xml"
     hazards = ["HZ-002", "HZ-004", "HZ-011"]
 
-Paths are relative to the manifest. `example_analyses()` is the seeded set that goes with the
-example register. A single point of failure of a top event (a minimal cut set of one basic
-event) is covered when the event cites an FMEA failure mode that a safety function detects;
-otherwise the hazards of that tree get a gap in the safety case.
+Paths are relative to the manifest. The register holds its own analyses too, under the audit
+chain: its FMEA (safetycase/fmea/store.py) and its trees with their top gate and hazards (the
+manifest's entries, safetycase/fta/store.py); `load_register_analyses(session)` reads them
+and is what the safety case, the TUI and the audit pack use unless a manifest is named. The
+example register is seeded with the EXAMPLE set (`example_analyses()`), as chain events. A
+single point of failure of a top event (a minimal cut set of one basic event) is covered when
+the event cites an FMEA failure mode that a safety function detects; otherwise the hazards of
+that tree get a gap in the safety case.
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from safetycase.errors import SafetyCaseError
 from safetycase.fmea.example import example_worksheet
@@ -31,6 +35,11 @@ from safetycase.fmea.worksheet import FailureMode, Worksheet
 from safetycase.fta.analysis import Analysis, analyse
 from safetycase.fta.mef import parse_mef, read_mef
 from safetycase.fta.model import BasicEvent, FaultTree
+
+if TYPE_CHECKING:
+    from sqlalchemy.orm import Session
+
+    from safetycase.evidence_service import EvidenceService
 
 EXAMPLE_TREES: dict[str, tuple[str, ...]] = {
     "seat-drops.xml": ("HZ-002", "HZ-004", "HZ-011"),
@@ -83,6 +92,8 @@ class SafetyAnalyses:
     fmea: Worksheet | None
     trees: tuple[LinkedTree, ...]
     fmea_source: str | None = None  # the worksheet's file, when read from one
+    fmea_revision: int | None = None  # the register's worksheet revision, when read from it
+    tree_revisions: tuple[int, ...] = ()  # the register's revision of each tree, when read
 
     def single_points(self) -> list[SinglePoint]:
         """Every single point of failure of every tree, with the FMEA row it cites."""
@@ -193,3 +204,78 @@ def example_manifest() -> str:
         quoted = ", ".join(f'"{h}"' for h in hazards)
         lines += ["[[tree]]", f'file = "{name}"', f"hazards = [{quoted}]", ""]
     return "\n".join(lines)
+
+
+REGISTER_SOURCE = "(register)"
+ENV_ANALYSES = "RISEGUARD_ANALYSES"
+
+
+def configured_analyses(evidence: EvidenceService) -> tuple[SafetyAnalyses, Path | None]:
+    """The analyses of the manifest `RISEGUARD_ANALYSES` names (and its path), else the
+    register's (and None): what the TUI shows and the safety case cites."""
+    import os
+
+    chosen = os.environ.get(ENV_ANALYSES)
+    if chosen:
+        path = Path(chosen).expanduser()
+        return load_analyses(path), path
+    return register_analyses(evidence), None
+
+
+def load_register_analyses(session: Session) -> SafetyAnalyses:
+    """The register's FMEA worksheet and fault trees as stored in this session (under the
+    audit chain): what the safety case, the TUI and the audit pack show. No worksheet rows
+    give `fmea=None`; the trees come in the order they were added."""
+    import json
+
+    from safetycase.fmea.store import read_sheet
+    from safetycase.fta.store import stored_trees
+
+    sheet = read_sheet(session)
+    trees, revisions = [], []
+    for row, tree in stored_trees(session):
+        source = f"{REGISTER_SOURCE} {row.name}"
+        hazards = tuple(json.loads(row.hazards))
+        trees.append(LinkedTree(source, tree, analyse(tree, row.top), hazards))
+        revisions.append(row.revision)
+    worksheet = sheet.worksheet if sheet is not None and sheet.worksheet.modes else None
+    return SafetyAnalyses(
+        worksheet,
+        tuple(trees),
+        fmea_revision=sheet.revision if sheet is not None else None,
+        tree_revisions=tuple(revisions),
+    )
+
+
+def register_analyses(evidence: EvidenceService) -> SafetyAnalyses:
+    """The register's analyses, read as this user (the example set seeded first, once)."""
+    evidence.register.whoami()
+    seed_example_analyses(evidence)
+    with evidence._read() as store:
+        return load_register_analyses(store.session)
+
+
+def seed_example_analyses(evidence: EvidenceService) -> bool:
+    """Give the example register its EXAMPLE FMEA and fault trees, as chain events by the
+    seed author, once (never again after they were deleted); whether anything was added."""
+    from sqlalchemy import select
+
+    from hazards.repository import Repository
+    from safetycase.fmea.store import seed_example_fmea
+    from safetycase.persistence import FaultTreeRow, FmeaSheetRow
+
+    with evidence._read() as store:
+        session = store.session
+        if Repository(session).meta("example") != "true":
+            return False
+        has_sheet = session.get(FmeaSheetRow, "FMEA") is not None
+        if has_sheet and session.execute(select(FaultTreeRow.name).limit(1)).first():
+            return False
+    from safetycase.fta.store import seed_example_trees
+
+    trees = [
+        (example_tree_xml(name).decode("utf-8"), hazards) for name, hazards in EXAMPLE_TREES.items()
+    ]
+    with evidence._write() as (repo, _store):
+        added = seed_example_fmea(repo)
+        return seed_example_trees(repo, trees) or added

@@ -148,6 +148,7 @@ class EvidenceService:
         safety-function records, FMEA) against their events in the same snapshot: intact with
         a count, or the first record that disagrees."""
         from safetycase.fmea.store import first_fmea_disagreement
+        from safetycase.fta.store import first_tree_disagreement
         from safetycase.sf_service import first_sf_disagreement
 
         def tables(session: Session, replayed: Replayed) -> str | None:
@@ -155,6 +156,7 @@ class EvidenceService:
                 first_evidence_disagreement(session, replayed)
                 or first_sf_disagreement(session, replayed)
                 or first_fmea_disagreement(session, replayed)
+                or first_tree_disagreement(session, replayed)
             )
 
         return self.register.replay(tables)[0]
@@ -543,12 +545,12 @@ def open_evidence(
 ) -> EvidenceService:
     """Open the register at `url` (or `RISEGUARD_DB`, or the default file) and its evidence."""
     register = open_register(url, user, create=create)
-    from safetycase.fmea.store import seed_example_fmea
+    from safetycase.analyses import seed_example_analyses
 
     try:
         migrate(register.engine)
     except OperationalError as exc:
         raise StorageError(f"{register.url}: cannot open: {exc.orig}") from None
     service = EvidenceService(register)
-    seed_example_fmea(service)  # the example register's EXAMPLE worksheet, once
+    seed_example_analyses(service)  # the example register's EXAMPLE FMEA and trees, once
     return service

@@ -3,8 +3,8 @@
 A gap is a hazard without controls, a control without passing evidence on the running version,
 evidence that fails or is stale, an evidence link to nothing, an ALARP residual without
 rationale, an intolerable residual, a hazard whose current revision is not signed accepted,
-or — when the safety analyses are given (safetycase/analyses.py) — a hazard whose fault tree
-has a single point of failure that no safety function covers.
+or a hazard whose fault tree (the register's, or a manifest's: safetycase/analyses.py) has a
+single point of failure that no safety function covers.
 """
 
 from __future__ import annotations
@@ -293,11 +293,15 @@ def pl_gaps(verdicts: Sequence[SfVerdict]) -> list[Gap]:
 
 
 def compute_gaps(service: EvidenceService, analyses: SafetyAnalyses | None = None) -> list[Gap]:
-    """The gaps of an open register and its evidence, on the running version, and each safety
-    function whose PL ≥ PLr is not shown."""
+    """The gaps of an open register and its evidence, on the running version, each single
+    point of failure of the analyses' trees no safety function covers (the register's own
+    analyses unless others are given), and each safety function whose PL ≥ PLr is not shown."""
+    from safetycase.analyses import register_analyses
     from safetycase.sf_service import SafetyFunctionService
 
     register = service.register
+    if analyses is None:
+        analyses = register_analyses(service)
     rows = find_gaps(register.hazards(), register.method, service.list_evidence(), analyses)
     rows.extend(pl_gaps([v for _, v in SafetyFunctionService(service).verdicts()]))
     return rows

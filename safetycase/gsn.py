@@ -21,6 +21,7 @@ from safetycase.evidence import Evidence, Result, control_ref
 from safetycase.evidence_service import EvidenceService
 
 if TYPE_CHECKING:
+    from safetycase.analyses import LinkedTree, SafetyAnalyses
     from safetycase.functional_safety.records import SfVerdict
 
 TOP_GOAL_TEXT = (
@@ -195,10 +196,12 @@ def build_safety_case(
     evidence: Sequence[Evidence],
     software_version: str,
     functions: Sequence[SfVerdict] = (),
+    analyses: SafetyAnalyses | None = None,
 ) -> SafetyCase:
     """The GSN argument for this register and evidence on this software version; with the
-    safety functions' verdicts, a second strategy argues PL ≥ PLr for each of them."""
-    builder = _CaseBuilder(method, evidence)
+    safety functions' verdicts, a second strategy argues PL ≥ PLr for each of them; with the
+    safety analyses, each hazard's goal cites the fault trees of its top event."""
+    builder = _CaseBuilder(method, evidence, analyses)
     hazard_nodes = [builder.hazard_goal(hazard) for hazard in hazards]
     strategy_support = _combine([h.support for h in hazard_nodes])
     sf_nodes = _function_nodes(functions)
@@ -220,11 +223,47 @@ class _CaseBuilder:
     """The hazard goals under construction: their control goals and justifications (`nodes`)
     and the solutions, each record's once (`solutions`)."""
 
-    def __init__(self, method: RiskMethod, evidence: Sequence[Evidence]) -> None:
+    def __init__(
+        self,
+        method: RiskMethod,
+        evidence: Sequence[Evidence],
+        analyses: SafetyAnalyses | None = None,
+    ) -> None:
         self.method = method
         self.evidence = evidence
         self.nodes: dict[str, GsnNode] = {}
         self.solutions: dict[str, GsnNode] = {}
+        self.trees: dict[str, list[LinkedTree]] = {}
+        self.uncovered: dict[str, list[str]] = {}  # tree name -> uncovered single points
+        if analyses is not None:
+            for linked in analyses.trees:
+                for hid in linked.hazards:
+                    self.trees.setdefault(hid, []).append(linked)
+            for point in analyses.single_points():
+                if not point.covered:
+                    name = point.tree.tree.name
+                    self.uncovered.setdefault(name, []).append(point.event.name)
+
+    def tree_solution(self, linked: LinkedTree) -> tuple[str, Support]:
+        """The id and support of a fault tree's solution: supported unless a single point of
+        failure of its top event is covered by no safety function."""
+        name = linked.tree.name
+        node_id = f"Sn-FTA-{name}"
+        uncovered = self.uncovered.get(name, [])
+        how = Support.UNSUPPORTED if uncovered else Support.SUPPORTED
+        if node_id not in self.solutions:
+            a = linked.analysis
+            spofs = a.single_points_of_failure
+            text = (
+                f"fault tree {name}: '{a.top_event}' P={a.probability_exact:.2e}, "
+                f"{len(a.minimal_cut_sets)} minimal cut sets, single points: "
+                + (", ".join(spofs) if spofs else "none")
+                + (f" [uncovered: {', '.join(uncovered)}]" if uncovered else "")
+            )
+            self.solutions[node_id] = GsnNode(
+                id=node_id, type=GsnType.SOLUTION, text=_short(text), support=how
+            )
+        return node_id, how
 
     def solution(self, record: Evidence) -> str:
         """The id of the record's solution (made the first time it is asked for)."""
@@ -261,6 +300,10 @@ class _CaseBuilder:
         for record in evidence_for_hazard(hazard, self.evidence):
             children.append(self.solution(record))
             child_support.append(Support.SUPPORTED if record.supports else Support.UNSUPPORTED)
+        for linked in self.trees.get(hazard.id, []):
+            node_id, how = self.tree_solution(linked)
+            children.append(node_id)
+            child_support.append(how)
         self._acceptance(hazard, children, child_support)
         context = self._justification(hazard)
         if not context and final.band == "alarp":
@@ -431,13 +474,22 @@ def _head(
     ]
 
 
-def compute_safety_case(service: EvidenceService) -> SafetyCase:
+def compute_safety_case(
+    service: EvidenceService, analyses: SafetyAnalyses | None = None
+) -> SafetyCase:
     """The safety case of an open register and its evidence, on the running version, with the
-    PL ≥ PLr argument over its safety-function records."""
+    PL ≥ PLr argument over its safety-function records and the fault trees of the analyses
+    (the register's own unless others are given)."""
+    from safetycase.analyses import register_analyses
     from safetycase.sf_service import SafetyFunctionService
 
     register = service.register
     functions = [v for _, v in SafetyFunctionService(service).verdicts()]
     return build_safety_case(
-        register.hazards(), register.method, service.list_evidence(), service.running, functions
+        register.hazards(),
+        register.method,
+        service.list_evidence(),
+        service.running,
+        functions,
+        analyses if analyses is not None else register_analyses(service),
     )

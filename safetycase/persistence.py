@@ -136,6 +136,21 @@ class FmeaSignatureRow(Base):
     data: Mapped[str] = mapped_column(Text)
 
 
+class FaultTreeRow(Base):
+    """A fault tree of the safety case: its Open-PSA MEF XML, top gate and hazards (JSON)."""
+
+    __tablename__ = "sc_fault_trees"
+
+    name: Mapped[str] = mapped_column(String(128), primary_key=True)
+    position: Mapped[int] = mapped_column(Integer)
+    xml: Mapped[str] = mapped_column(Text)
+    top: Mapped[str | None] = mapped_column(String(128), nullable=True)
+    hazards: Mapped[str] = mapped_column(Text)  # JSON list of hazard ids
+    revision: Mapped[int] = mapped_column(Integer)
+    updated_by: Mapped[str] = mapped_column(String(128))
+    updated_at: Mapped[str] = mapped_column(String(40))
+
+
 def _alembic_config(connection: Connection) -> Config:
     """Alembic configured in code: this package's scripts and version table, a live connection."""
     config = Config()

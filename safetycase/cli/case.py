@@ -86,8 +86,9 @@ AnalysesOption = Annotated[
     typer.Option(
         "--analyses",
         envvar="RISEGUARD_ANALYSES",
-        help="a manifest of the FMEA and fault trees (`riseguard fta example` writes one): "
-        "single points of failure no safety function covers become gaps",
+        help="a manifest of another FMEA and fault trees (`riseguard fta example` writes one) "
+        "instead of the register's: single points of failure no safety function covers "
+        "become gaps",
     ),
 ]
 

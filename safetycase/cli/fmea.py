@@ -1,9 +1,13 @@
-"""`riseguard fmea`: FMEA worksheets of the drive chain (CSV or XLSX), rated and checked.
+"""`riseguard fmea`: the FMEA of the drive chain, in the register or in a CSV/XLSX file.
 
 `show` lists the rows by priority, `check` lists what a reviewer would ask about (exit 3 when
 there is anything), `coverage` gives the diagnostic coverage each safety function claims,
-`export` writes the worksheet with RPN and AP, `example` writes the seeded example. Bad input:
-one line naming the file, row and column, exit 2, nothing written.
+`export` writes the worksheet with RPN and AP, `example` writes the seeded example. Given a
+FILE they read that file; without one, the register's worksheet (`--db`). `import`, `edit`,
+`delete`, `review` and `accept` change the register's worksheet, each an audited event; a
+review or acceptance signs the worksheet revision with the user's key. Bad input: one line
+naming the file, row and column, exit 2, nothing written; a refusal (role, rule, stale
+revision) exit 1.
 """
 
 from __future__ import annotations
@@ -16,10 +20,21 @@ import typer
 
 from device.exit_codes import ExitCode
 from safetycase.cli.exits import errors, fail
+from safetycase.cli.register import DbOption, UserOption
 
 fmea_app = typer.Typer(help="FMEA of the drive chain: action priority, findings, coverage per SF.")
 
 WorksheetFile = Annotated[Path, typer.Argument(metavar="FILE", help="a .csv or .xlsx worksheet")]
+OptionalFile = Annotated[
+    Path | None,
+    typer.Argument(
+        metavar="[FILE]", help="a .csv or .xlsx worksheet (default: the register's, --db)"
+    ),
+]
+Revision = Annotated[
+    int, typer.Option("--revision", "-r", help="the worksheet revision you read (`fmea show`)")
+]
+Comment = Annotated[str, typer.Option(help="what you checked, or what should change")]
 MethodFile = Annotated[
     Path | None,
     typer.Option(
@@ -52,24 +67,75 @@ def _read(file: Path, method: Path | None, rpn: bool) -> Any:
     return read_worksheet(file, _method(method, rpn))
 
 
+def _service(db: str | None, user: str | None) -> Any:
+    """The register's FMEA service (only `init` creates a register); signing prompts in a
+    terminal, else reads RISEGUARD_PASSPHRASE_FILE."""
+    from safetycase.cli.evidence import open_service
+    from safetycase.cli.register import _passphrase
+    from safetycase.fmea.store import FmeaService
+
+    evidence = open_service(db, user)
+    evidence.register.passphrase = _passphrase
+    return FmeaService(evidence)
+
+
+def _sheet_of(
+    file: Path | None, method: Path | None, rpn: bool, db: str | None, user: str | None
+) -> tuple[Any, Any]:
+    """(worksheet, stored sheet or None): from FILE, or the register's (rated by --method/--rpn
+    when given, else by the register's method)."""
+    import dataclasses
+
+    if file is not None:
+        return _read(file, method, rpn), None
+    stored = _service(db, user).sheet()
+    sheet = stored.worksheet
+    if method is not None or rpn:
+        sheet = dataclasses.replace(sheet, method=_method(method, rpn))
+    return sheet, stored
+
+
 @fmea_app.command("show")
 def show(
-    file: WorksheetFile, method: MethodFile = None, rpn: Rpn = False, as_json: AsJson = False
+    file: OptionalFile = None,
+    method: MethodFile = None,
+    rpn: Rpn = False,
+    as_json: AsJson = False,
+    db: DbOption = None,
+    user: UserOption = None,
 ) -> None:
-    """The failure modes by priority (H first), with S, O, D, RPN and the detecting SF."""
+    """The failure modes by priority (H first), with S, O, D, RPN and the detecting SF; without
+    FILE, the register's worksheet with its revision, status and signatures."""
     with errors("fmea show"):
-        sheet = _read(file, method, rpn)
+        sheet, stored = _sheet_of(file, method, rpn, db, user)
     rows = sheet.rated()
     if as_json:
-        doc = {
+        doc: dict[str, Any] = {
             "method": sheet.method.describe(),
             "failure_modes": [
                 {**r.mode.model_dump(mode="json"), "rpn": r.rpn, "priority": r.priority.value}
                 for r in rows
             ],
         }
+        if stored is not None:
+            doc["revision"] = stored.revision
+            doc["status"] = stored.status.value
+            doc["digest"] = stored.digest()
+            doc["signatures"] = [s.model_dump(mode="json") for s in stored.signatures]
         typer.echo(json.dumps(doc, indent=2, ensure_ascii=False))
         return
+    if stored is not None:
+        typer.echo(
+            f"FMEA of the register: revision {stored.revision}, {stored.status.value}"
+            + (
+                f", last changed by {stored.updated_by} at {stored.updated_at}"
+                if stored.updated_by
+                else ""
+            )
+        )
+        for sig in stored.signatures:
+            comment = f": {sig.comment}" if sig.comment else ""
+            typer.echo(f"  r{sig.revision} {sig.meaning} by {sig.signer} at {sig.at}{comment}")
     typer.echo(f"method: {sheet.method.describe()}")
     typer.echo(
         f"{'AP':<3}{'id':<8}{'S':>3}{'O':>3}{'D':>3}{'RPN':>5}  {'SF':<13}item: failure mode"
@@ -87,11 +153,15 @@ def show(
 
 @fmea_app.command("check")
 def check(
-    file: WorksheetFile,
+    file: OptionalFile = None,
     db: Annotated[
         str | None,
-        typer.Option(help="also check hazard links against this register (database URL)"),
+        typer.Option(
+            help="the register (database URL): its worksheet without FILE, and its hazards "
+            "to check the links against"
+        ),
     ] = None,
+    user: UserOption = None,
     method: MethodFile = None,
     rpn: Rpn = False,
 ) -> None:
@@ -99,12 +169,16 @@ def check(
 
     Exit 3 when there are findings, 0 when there are none."""
     with errors("fmea check"):
-        sheet = _read(file, method, rpn)
         known = None
-        if db is not None:
+        if file is None:
+            sheet, _stored = _sheet_of(None, method, rpn, db, user)
+            known = {h.id for h in _service(db, user).register.hazards()}
+        else:
+            sheet = _read(file, method, rpn)
+        if file is not None and db is not None:
             from hazards.service import open_register
 
-            known = {h.id for h in open_register(db, create=False).hazards()}
+            known = {h.id for h in open_register(db, user, create=False).hazards()}
     findings = sheet.findings(known)
     for f in findings:
         typer.echo(f.message)
@@ -115,12 +189,15 @@ def check(
 
 
 @fmea_app.command("coverage")
-def coverage(file: WorksheetFile, as_json: AsJson = False) -> None:
-    """Per safety function, the failure modes it detects and the diagnostic coverage claimed."""
+def coverage(
+    file: OptionalFile = None, as_json: AsJson = False, db: DbOption = None, user: UserOption = None
+) -> None:
+    """Per safety function, the failure modes it detects and the diagnostic coverage claimed
+    (the DC_i of that function's DCavg)."""
     from safetycase.fmea.worksheet import coverage_by_function
 
     with errors("fmea coverage"):
-        sheet = _read(file, None, False)
+        sheet, _stored = _sheet_of(file, None, False, db, user)
     table = coverage_by_function(sheet.modes)
     if as_json:
         doc = {
@@ -140,16 +217,19 @@ def coverage(file: WorksheetFile, as_json: AsJson = False) -> None:
 
 @fmea_app.command("export")
 def export(
-    file: WorksheetFile,
     out: Annotated[Path, typer.Option(help="the file to write: .csv or .xlsx")],
+    file: OptionalFile = None,
     method: MethodFile = None,
     rpn: Rpn = False,
+    db: DbOption = None,
+    user: UserOption = None,
 ) -> None:
-    """Write the worksheet with RPN and AP columns (CSV formulas neutralised)."""
+    """Write the worksheet (FILE's, or the register's) with RPN and AP columns (CSV formulas
+    neutralised); `fmea import` reads it back."""
     from safetycase.fmea.sheets import worksheet_csv, worksheet_xlsx
 
     with errors("fmea export"):
-        sheet = _read(file, method, rpn)
+        sheet, _stored = _sheet_of(file, method, rpn, db, user)
     suffix = out.suffix.lower()
     if suffix not in (".csv", ".xlsx"):
         fail(f"{out}: expected a .csv or .xlsx file to write", ExitCode.BAD_INPUT, "fmea export")
@@ -179,3 +259,85 @@ def example(out: Annotated[Path, typer.Option(help="the .csv file to write")]) -
         fail(f"{out}: expected a .csv file to write", ExitCode.BAD_INPUT, "fmea example")
     _write(out, example_csv())
     typer.echo(f"wrote {out}")
+
+
+@fmea_app.command("import")
+def import_command(file: WorksheetFile, db: DbOption = None, user: UserOption = None) -> None:
+    """Read a CSV/XLSX worksheet whole and store its rows in the register as one new revision
+    (rows created or edited, each an audited event; rows the file lacks are kept)."""
+    with errors("fmea import"):
+        result = _service(db, user).import_file(file)
+    typer.echo(result.describe())
+
+
+@fmea_app.command("edit")
+def edit_command(
+    mode_id: Annotated[str, typer.Argument(metavar="FM-ID", help="the failure mode to change")],
+    assignments: Annotated[
+        list[str],
+        typer.Argument(
+            metavar="COLUMN=VALUE...",
+            help="sheet columns and their new cells, e.g. S=7 O=3 'hazards=HZ-001 HZ-004'",
+        ),
+    ],
+    revision: Revision,
+    db: DbOption = None,
+    user: UserOption = None,
+) -> None:
+    """Change cells of one failure mode of the register's worksheet (parsed as on import)."""
+    from safetycase.fmea.store import parse_changes
+
+    with errors("fmea edit"):
+        service = _service(db, user)
+        old = next((m for m in service.sheet().worksheet.modes if m.id == mode_id), None)
+        if old is None:
+            fail(
+                f"no failure mode {mode_id} in the register's FMEA", ExitCode.BAD_INPUT, "fmea edit"
+            )
+        changes = parse_changes(assignments, old)
+        stored = service.edit(mode_id, revision, changes)
+    typer.echo(
+        f"{mode_id}: {', '.join(sorted(changes)) or 'nothing changed'}; "
+        f"FMEA revision {stored.revision}"
+    )
+
+
+@fmea_app.command("delete")
+def delete_command(
+    mode_id: Annotated[str, typer.Argument(metavar="FM-ID", help="the failure mode to remove")],
+    revision: Revision,
+    db: DbOption = None,
+    user: UserOption = None,
+) -> None:
+    """Remove one failure mode from the register's worksheet (its history stays in the trail)."""
+    with errors("fmea delete"):
+        stored = _service(db, user).delete(mode_id, revision)
+    typer.echo(f"{mode_id} deleted; FMEA revision {stored.revision}")
+
+
+@fmea_app.command("review")
+def review_command(
+    revision: Revision,
+    changes_requested: Annotated[
+        bool, typer.Option("--changes-requested", help="ask for changes (say which: --comment)")
+    ] = False,
+    comment: Comment = "",
+    db: DbOption = None,
+    user: UserOption = None,
+) -> None:
+    """Sign a review of the register's worksheet revision with your key."""
+    meaning = "changes-requested" if changes_requested else "reviewed"
+    with errors("fmea review"):
+        stored = _service(db, user).review(revision, meaning, comment)
+    typer.echo(f"FMEA revision {stored.revision}: {stored.status.value} (signed)")
+
+
+@fmea_app.command("accept")
+def accept_command(
+    revision: Revision, comment: Comment = "", db: DbOption = None, user: UserOption = None
+) -> None:
+    """Sign the acceptance of the register's worksheet revision with your key (refused while a
+    priority-H row has no action)."""
+    with errors("fmea accept"):
+        stored = _service(db, user).accept(revision, comment)
+    typer.echo(f"FMEA revision {stored.revision}: {stored.status.value} (signed)")

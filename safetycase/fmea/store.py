@@ -295,8 +295,10 @@ class FmeaService:
 
     def sheet(self) -> StoredSheet:
         """The worksheet as stored now (an empty one before the first row)."""
+        from safetycase.analyses import seed_example_analyses
+
         self.register.whoami()
-        seed_example_fmea(self.evidence)
+        seed_example_analyses(self.evidence)
         with self._session() as session:
             return read_sheet(session) or _empty_sheet()
 
@@ -372,12 +374,17 @@ class FmeaService:
 
         return self._checked(Action.EDIT, work)
 
-    def import_worksheet(self, worksheet: Worksheet, source: str) -> FmeaImport:
-        """Create and edit the rows of `worksheet` in one revision (rows it lacks are kept)."""
+    def import_worksheet(
+        self, worksheet: Worksheet, source: str, revision: int | None = None
+    ) -> FmeaImport:
+        """Create and edit the rows of `worksheet` in one revision (rows it lacks are kept);
+        with `revision`, refused (StaleRevision) unless the worksheet is still at it."""
         check_unique(worksheet.modes, source)
 
         def work(repo: Repository) -> FmeaImport:
             sheet = read_sheet(repo.session) or _empty_sheet()
+            if revision is not None and sheet.revision != revision:
+                raise StaleRevision(SHEET, revision, sheet.revision)
             old = {m.id: m for m in sheet.worksheet.modes}
             created = [m.id for m in worksheet.modes if m.id not in old]
             edited = [m.id for m in worksheet.modes if m.id in old and old[m.id] != m]
@@ -385,8 +392,8 @@ class FmeaService:
             changes = [(m.id, m) for m in worksheet.modes if old.get(m.id) != m]
             if changes:
                 _apply(repo, self.user, "fmea-import", changes, f"imported from {source}")
-            revision = self._after(repo).revision
-            return FmeaImport(revision, tuple(created), tuple(edited), tuple(unchanged))
+            now = self._after(repo).revision
+            return FmeaImport(now, tuple(created), tuple(edited), tuple(unchanged))
 
         return self._checked(Action.IMPORT, work)
 
@@ -496,29 +503,22 @@ def _store_signature(
     )
 
 
-def seed_example_fmea(evidence: EvidenceService) -> bool:
-    """Give the example register its EXAMPLE drive-chain worksheet, as chain events, once
-    (never again after its rows were deleted); whether it did."""
+def seed_example_fmea(repo: Repository) -> bool:
+    """Give the example register its EXAMPLE drive-chain worksheet, as chain events, once:
+    never again after any FMEA event (rows deleted stay deleted); whether it did."""
     from safetycase.fmea.example import example_worksheet
 
-    with evidence._read() as store:
-        session = store.session
-        if session.get(FmeaSheetRow, SHEET) is not None:
-            return False
-        if Repository(session).meta("example") != "true":
-            return False
-    with evidence._write() as (repo, _store):
-        session = repo.session
-        if session.get(FmeaSheetRow, SHEET) is not None:
-            return False
-        seen = session.execute(
-            select(AuditRow.seq).where(AuditRow.entity.startswith(PREFIX)).limit(1)
-        ).first()
-        if seen is not None:
-            return False
-        sheet = example_worksheet()
-        note = "example register: EXAMPLE FMEA, to be reviewed, not an analysis"
-        _apply(repo, SEED_AUTHOR, "fmea-import", [(m.id, m) for m in sheet.modes], note)
+    session = repo.session
+    if session.get(FmeaSheetRow, SHEET) is not None:
+        return False
+    seen = session.execute(
+        select(AuditRow.seq).where(AuditRow.entity.startswith(PREFIX)).limit(1)
+    ).first()
+    if seen is not None:
+        return False
+    sheet = example_worksheet()
+    note = "example register: EXAMPLE FMEA, to be reviewed, not an analysis"
+    _apply(repo, SEED_AUTHOR, "fmea-import", [(m.id, m) for m in sheet.modes], note)
     return True
 
 

@@ -128,7 +128,7 @@ class RiseguardApp(App[None]):
             with TabPane("Export", id="export"):
                 yield ExportPane(self.evidence, Path.cwd() / "audit-pack", id="export-pane")
             with TabPane("Analyses", id="analyses"):
-                yield AnalysesPane(id="analyses-pane")
+                yield AnalysesPane(self.evidence, id="analyses-pane")
         yield Footer()
 
     def on_mount(self) -> None:

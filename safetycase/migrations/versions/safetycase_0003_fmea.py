@@ -1,4 +1,5 @@
-"""The FMEA worksheet in the register: the sheet, its failure modes and its signatures.
+"""The safety analyses in the register: the FMEA (sheet, failure modes, signatures) and the
+fault trees (MEF XML with their top gate and hazards).
 
 Revision ID: safetycase_0003
 Revises: safetycase_0002
@@ -46,10 +47,22 @@ def upgrade() -> None:
         sa.Column("position", sa.Integer(), primary_key=True, autoincrement=False),
         sa.Column("data", sa.Text(), nullable=False),
     )
+    op.create_table(
+        "sc_fault_trees",
+        sa.Column("name", sa.String(128), primary_key=True),
+        sa.Column("position", sa.Integer(), nullable=False),
+        sa.Column("xml", sa.Text(), nullable=False),
+        sa.Column("top", sa.String(128), nullable=True),
+        sa.Column("hazards", sa.Text(), nullable=False),
+        sa.Column("revision", sa.Integer(), nullable=False),
+        sa.Column("updated_by", sa.String(128), nullable=False),
+        sa.Column("updated_at", sa.String(40), nullable=False),
+    )
 
 
 def downgrade() -> None:
     """Drop the tables."""
+    op.drop_table("sc_fault_trees")
     op.drop_table("sc_fmea_signatures")
     op.drop_index("ix_sc_fmea_modes_sheet", "sc_fmea_modes")
     op.drop_table("sc_fmea_modes")

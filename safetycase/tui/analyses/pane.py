@@ -1,15 +1,16 @@
 """The analyses pane: the FMEA worksheet by priority and the fault trees with their results.
 
-Shows the analyses a manifest names (`RISEGUARD_ANALYSES`) or, without one, the seeded example.
-`e` (or Enter) on an FMEA row edits its S, O, D; on a basic event, its probability; either
-re-rates or re-analyses at once. The edits stay on screen: `w` writes the worksheet and the
-trees back to the manifest's files, and the built-in example cannot be written (say so).
+Shows the register's analyses (its FMEA and fault trees, under the audit chain; the example
+register's are EXAMPLE data), or those of the manifest `RISEGUARD_ANALYSES` names. `e` (or
+Enter) on an FMEA row edits its S, O, D; on a basic event, its probability; either re-rates
+or re-analyses at once. The edits stay on screen until `w` writes them: to the register as a
+new FMEA revision and new tree revisions (audited events, refused if someone changed them
+meanwhile), or back to the manifest's files.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import os
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -19,26 +20,17 @@ from textual.binding import Binding, BindingType
 from textual.containers import Vertical
 from textual.widgets import DataTable, Static
 
-from safetycase.analyses import LinkedTree, SafetyAnalyses, SinglePoint
+from hazards.errors import RegisterError
+from safetycase.analyses import ENV_ANALYSES, LinkedTree, SafetyAnalyses, SinglePoint
 from safetycase.errors import SafetyCaseError
+from safetycase.evidence_service import EvidenceService
 from safetycase.fmea.worksheet import FailureMode, Worksheet
 from safetycase.fta.analysis import analyse
 from safetycase.fta.model import BasicEvent
 from safetycase.tui.form import FormDialog, FormField
 from safetycase.tui.tables import cursor_key, move_cursor_to
 
-ENV_ANALYSES = "RISEGUARD_ANALYSES"
-
-
-def load_configured() -> tuple[SafetyAnalyses, Path | None]:
-    """The analyses of `RISEGUARD_ANALYSES`, or the seeded example (with no file behind it)."""
-    from safetycase.analyses import example_analyses, load_analyses
-
-    chosen = os.environ.get(ENV_ANALYSES)
-    if chosen:
-        path = Path(chosen).expanduser()
-        return load_analyses(path), path
-    return example_analyses(), None
+__all__ = ["ENV_ANALYSES", "AnalysesPane", "with_probability", "with_ratings"]
 
 
 def with_ratings(sheet: Worksheet, mode_id: str, s: int, o: int, d: int) -> Worksheet:
@@ -79,14 +71,17 @@ class AnalysesPane(Vertical):
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("e", "edit", "Edit", id="analyses.edit"),
         Binding("r", "reload", "Re-read", id="analyses.reload"),
-        Binding("w", "write", "Write files", id="analyses.write"),
+        Binding("w", "write", "Write", id="analyses.write"),
     ]
 
-    def __init__(self, **kwargs: Any) -> None:
+    def __init__(self, evidence: EvidenceService, **kwargs: Any) -> None:
         super().__init__(**kwargs)
+        self.evidence = evidence
         self.analyses: SafetyAnalyses | None = None
         self.path: Path | None = None
         self.edited = False
+        self.fmea_edited = False
+        self.trees_edited: set[str] = set()  # names of the trees edited on screen
         self.tree_index = 0
 
     def compose(self) -> ComposeResult:
@@ -115,23 +110,34 @@ class AnalysesPane(Vertical):
 
     @work(thread=True, exclusive=True, group="analyses-load")
     def _load(self) -> None:
+        from safetycase.analyses import configured_analyses
+
         try:
-            analyses, path = load_configured()
-        except SafetyCaseError as exc:
+            analyses, path = configured_analyses(self.evidence)
+        except (SafetyCaseError, RegisterError) as exc:
             self.app.call_from_thread(self.app.notify, str(exc), severity="error")
             return
         self.app.call_from_thread(self._loaded, analyses, path)
 
     def _loaded(self, analyses: SafetyAnalyses, path: Path | None) -> None:
         self.path, self.edited = path, False
+        self.fmea_edited, self.trees_edited = False, set()
         self.show(analyses)
+
+    def _source(self, analyses: SafetyAnalyses) -> str:
+        if self.path is not None:
+            return str(self.path)
+        example = analyses.fmea is not None and any(m.example for m in analyses.fmea.modes)
+        revision = analyses.fmea_revision
+        fmea = f"FMEA revision {revision}" if revision else "no FMEA yet"
+        return f"the register ({fmea}{', EXAMPLE data' if example else ''})"
 
     def show(self, analyses: SafetyAnalyses) -> None:
         """Put the analyses on screen (the cursors stay on their rows)."""
         self.analyses = analyses
         points = analyses.single_points()
         uncovered = [p for p in points if not p.covered]
-        source = str(self.path) if self.path else "the built-in example (EXAMPLE data)"
+        source = self._source(analyses)
         rows = len(analyses.fmea.modes) if analyses.fmea else 0
         self.query_one("#analyses-summary", Static).update(
             f"{source}{' · edited, not written' if self.edited else ''} · {rows} failure modes"
@@ -247,7 +253,7 @@ class AnalysesPane(Vertical):
             except ValueError as exc:
                 self.app.notify(f"{mode_id}: {exc}", severity="error")
                 return
-            self.edited = True
+            self.edited = self.fmea_edited = True
             self.show(
                 dataclasses.replace(self.analyses, fmea=with_ratings(sheet, mode_id, s, o, d))
             )
@@ -277,25 +283,51 @@ class AnalysesPane(Vertical):
             trees = list(self.analyses.trees)
             trees[index] = with_probability(linked, name, p)
             self.edited = True
+            self.trees_edited.add(linked.tree.name)
             self.show(dataclasses.replace(self.analyses, trees=tuple(trees)))
 
         self.app.push_screen(FormDialog(f"{linked.tree.name}: {name}", fields), entered)
 
     def action_reload(self) -> None:
-        """Read the files again."""
+        """Read the analyses again (edits on screen are dropped)."""
         self.reload()
 
     def action_write(self) -> None:
-        """Write the edited worksheet and trees back to the manifest's files."""
+        """Write the edits: to the register (new revisions) or back to the manifest's files."""
+        if self.analyses is None or not self.edited:
+            self.app.notify("nothing edited to write", severity="information")
+            return
         if self.path is None:
-            self.app.notify(
-                "the built-in example cannot be written: `riseguard fta example --out DIR` "
-                f"writes a copy, then set {ENV_ANALYSES}=DIR/analyses.toml",
-                severity="warning",
+            self._write_register(self.analyses, self.fmea_edited, set(self.trees_edited))
+        else:
+            self._write(self.analyses, self.path)
+
+    @work(thread=True, group="analyses-write")
+    def _write_register(self, analyses: SafetyAnalyses, fmea: bool, trees: set[str]) -> None:
+        from safetycase.fmea.store import FmeaService
+        from safetycase.fta.store import TreeService
+
+        written = []
+        try:
+            if fmea and analyses.fmea is not None:
+                result = FmeaService(self.evidence).import_worksheet(
+                    analyses.fmea, "the TUI", revision=analyses.fmea_revision or 0
+                )
+                written.append(f"FMEA revision {result.revision}")
+            service = TreeService(self.evidence)
+            for linked, revision in zip(analyses.trees, analyses.tree_revisions, strict=False):
+                if linked.tree.name in trees:
+                    row = service.update_tree(linked.tree, revision)
+                    written.append(f"tree {row.name} revision {row.revision}")
+        except (SafetyCaseError, RegisterError) as exc:
+            self.app.call_from_thread(
+                self.app.notify, f"not written: {exc} (r re-reads)", severity="error"
             )
             return
-        if self.analyses is not None:
-            self._write(self.analyses, self.path)
+        self.app.call_from_thread(
+            self.app.notify, "wrote " + ", ".join(written) + " to the register"
+        )
+        self.app.call_from_thread(self.reload)
 
     @work(thread=True, group="analyses-write")
     def _write(self, analyses: SafetyAnalyses, manifest: Path) -> None:

@@ -1,5 +1,8 @@
 """The safety-case pane: the argument computed from the register and its evidence, and its gaps.
 
+The fault trees it cites are the register's (or those of the manifest `RISEGUARD_ANALYSES`
+names), as for `riseguard case gaps`.
+
 Enter on a gap (or on an element that stands for a hazard, a control or an evidence record)
 jumps to that item: the hazard opens in the register's editor, evidence in the evidence screen.
 """
@@ -18,6 +21,8 @@ from textual.widgets import DataTable, Static, Tree
 from textual.widgets.tree import TreeNode
 
 from hazards.errors import RegisterError
+from safetycase.analyses import configured_analyses
+from safetycase.errors import SafetyCaseError
 from safetycase.evidence_service import EvidenceService
 from safetycase.gaps import Gap, find_gaps, pl_gaps
 from safetycase.gsn import GsnNode, GsnType, SafetyCase, Support, build_safety_case
@@ -103,11 +108,12 @@ class CasePane(Vertical):
         try:  # the register and the evidence read once for both, as the audit pack does
             hazards, evidence = register.hazards(), self.evidence.list_evidence()
             functions = [v for _, v in SafetyFunctionService(self.evidence).verdicts()]
+            analyses, _path = configured_analyses(self.evidence)
             case = build_safety_case(
-                hazards, register.method, evidence, self.evidence.running, functions
+                hazards, register.method, evidence, self.evidence.running, functions, analyses
             )
-            gaps = find_gaps(hazards, register.method, evidence) + pl_gaps(functions)
-        except RegisterError as exc:
+            gaps = find_gaps(hazards, register.method, evidence, analyses) + pl_gaps(functions)
+        except (RegisterError, SafetyCaseError) as exc:
             self.app.call_from_thread(self.app.notify, str(exc), severity="error")
             return
         self.app.call_from_thread(self._show, case, gaps)
