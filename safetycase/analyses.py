@@ -109,6 +109,14 @@ class SafetyAnalyses:
         return out
 
 
+def check_hazard_ids(hazards: Any, where: str) -> tuple[str, ...]:
+    """The hazard ids a tree stands for (AnalysesError unless a non-empty list of ids)."""
+    ids = _hazards(list(hazards), where)
+    if not ids:
+        raise AnalysesError(f'{where}: hazards: expected at least one hazard id like "HZ-001"')
+    return ids
+
+
 def _hazards(value: Any, where: str) -> tuple[str, ...]:
     if not isinstance(value, list) or not all(
         isinstance(h, str) and _HAZARD_ID.fullmatch(h) for h in value

@@ -1,4 +1,5 @@
-"""`riseguard fta analyse TREE.xml`: a fault tree in Open-PSA MEF XML, analysed exactly.
+"""`riseguard fta analyse TREE.xml`: a fault tree in Open-PSA MEF XML, analysed exactly;
+`fta list|import|export|delete`: the register's fault trees, under the audit chain.
 
 More files after the first are read with it as one model (as SCRAM reads a tree and a file of
 its basic events).
@@ -18,6 +19,8 @@ from typing import Annotated, NoReturn
 import typer
 
 from device.files.atomic_write import write_atomically
+from safetycase.cli.exits import errors
+from safetycase.cli.register import DbOption, UserOption
 from safetycase.fta.analysis import FUSSELL_VESELY_METHOD, Analysis, analyse
 from safetycase.fta.drawing import render, to_dot
 from safetycase.fta.errors import FaultTreeError
@@ -173,3 +176,88 @@ def example_command(
     except OSError as exc:
         _fail(f"{exc.filename}: cannot be written: {exc.strerror}")
     typer.echo(f"wrote {len(files)} files to {out}")
+
+
+@fta_app.command("list")
+def list_command(db: DbOption = None, user: UserOption = None) -> None:
+    """The register's fault trees: name, revision, hazards, top event and its probability."""
+    from safetycase.analyses import register_analyses
+    from safetycase.cli.evidence import open_service
+
+    with errors("fta list"):
+        analyses = register_analyses(open_service(db, user))
+    for linked, revision in zip(analyses.trees, analyses.tree_revisions, strict=False):
+        a = linked.analysis
+        typer.echo(
+            f"{linked.tree.name:<24} r{revision:<3} {' '.join(linked.hazards):<24} "
+            f"top {a.top_event}  P={a.probability_exact:.3e}  "
+            f"single points: {', '.join(a.single_points_of_failure) or 'none'}"
+        )
+    typer.echo(f"{len(analyses.trees)} fault trees in the register")
+
+
+@fta_app.command("import")
+def import_command(
+    tree_file: Annotated[Path, typer.Argument(metavar="TREE.xml", help="an Open-PSA MEF file")],
+    hazards: Annotated[
+        str, typer.Option(help="the hazards its top event stands for, e.g. HZ-002,HZ-004")
+    ],
+    top: Annotated[
+        str | None, typer.Option(help="the gate to analyse (default: the one no gate uses)")
+    ] = None,
+    db: DbOption = None,
+    user: UserOption = None,
+) -> None:
+    """Store a fault tree in the register (replacing one of the same name), with the hazards
+    its top event stands for: an audited event; the safety case cites it from then on."""
+    from safetycase.cli.evidence import open_service
+    from safetycase.fta.store import TreeService
+
+    ids = tuple(h for h in hazards.replace(",", " ").split() if h)
+    try:
+        data = tree_file.read_bytes()
+    except OSError as exc:
+        _fail(f"{tree_file}: cannot be read: {exc.strerror}")
+    try:
+        with errors("fta import"):
+            row = TreeService(open_service(db, user)).import_tree(data, tree_file.name, ids, top)
+    except MefError as exc:
+        _fail(str(exc))
+    except FaultTreeError as exc:
+        _fail(f"{tree_file}: {exc}")
+    typer.echo(f"stored fault tree {row.name} revision {row.revision} for {' '.join(ids)}")
+
+
+@fta_app.command("export")
+def export_command(
+    name: Annotated[str, typer.Argument(metavar="NAME", help="a tree of `riseguard fta list`")],
+    out: Annotated[Path, typer.Option(help="the MEF .xml file to write")],
+    db: DbOption = None,
+    user: UserOption = None,
+) -> None:
+    """Write a register's fault tree as Open-PSA MEF XML (for SCRAM, XFTA, `fta analyse`)."""
+    from safetycase.cli.evidence import open_service
+    from safetycase.fta.store import TreeService
+
+    with errors("fta export"):
+        xml = TreeService(open_service(db, user)).xml(name)
+    try:
+        _write(out, xml.encode("utf-8"))
+    except OSError as exc:
+        _fail(f"{out}: cannot be written: {exc.strerror}")
+    typer.echo(f"wrote {out}")
+
+
+@fta_app.command("delete")
+def delete_command(
+    name: Annotated[str, typer.Argument(metavar="NAME", help="a tree of `riseguard fta list`")],
+    db: DbOption = None,
+    user: UserOption = None,
+) -> None:
+    """Remove a fault tree from the register (its history stays in the audit trail)."""
+    from safetycase.cli.evidence import open_service
+    from safetycase.fta.store import TreeService
+
+    with errors("fta delete"):
+        TreeService(open_service(db, user)).delete(name)
+    typer.echo(f"deleted fault tree {name}")

@@ -125,7 +125,13 @@ class TreeService:
         self, data: bytes, source: str, hazards: Sequence[str], top: str | None = None
     ) -> FaultTreeRow:
         """Store the tree of an MEF document (replacing one of the same name)."""
-        xml = data.decode("utf-8")
+        from safetycase.analyses import AnalysesError, check_hazard_ids
+
+        try:
+            xml = data.decode("utf-8")
+        except UnicodeDecodeError:
+            raise AnalysesError(f"{source}: expected UTF-8 XML") from None
+        check_hazard_ids(hazards, source)
 
         def work(repo: Repository) -> FaultTreeRow:
             return put_tree(
