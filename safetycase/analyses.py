@@ -268,16 +268,19 @@ def seed_example_analyses(evidence: EvidenceService) -> bool:
     seed author, once (never again after they were deleted); whether anything was added."""
     from sqlalchemy import select
 
+    from hazards.persistence import AuditRow
     from hazards.repository import Repository
     from safetycase.fmea.store import seed_example_fmea
-    from safetycase.persistence import FaultTreeRow, FmeaSheetRow
 
-    with evidence._read() as store:
+    def seen(prefix: str) -> bool:
+        query = select(AuditRow.seq).where(AuditRow.entity.startswith(prefix)).limit(1)
+        return session.execute(query).first() is not None
+
+    with evidence._read() as store:  # seeded once: any FMEA or tree event means it was
         session = store.session
         if Repository(session).meta("example") != "true":
             return False
-        has_sheet = session.get(FmeaSheetRow, "FMEA") is not None
-        if has_sheet and session.execute(select(FaultTreeRow.name).limit(1)).first():
+        if seen("fmea:") and seen("tree:"):
             return False
     from safetycase.fta.store import seed_example_trees
 

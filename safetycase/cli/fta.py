@@ -19,8 +19,8 @@ from typing import Annotated, NoReturn
 import typer
 
 from device.files.atomic_write import write_atomically
-from safetycase.cli.exits import errors
-from safetycase.cli.register import DbOption, UserOption
+from safetycase.cli.tui import TuiDb as DbOption
+from safetycase.cli.tui import TuiUser as UserOption
 from safetycase.fta.analysis import FUSSELL_VESELY_METHOD, Analysis, analyse
 from safetycase.fta.drawing import render, to_dot
 from safetycase.fta.errors import FaultTreeError
@@ -183,6 +183,7 @@ def list_command(db: DbOption = None, user: UserOption = None) -> None:
     """The register's fault trees: name, revision, hazards, top event and its probability."""
     from safetycase.analyses import register_analyses
     from safetycase.cli.evidence import open_service
+    from safetycase.cli.exits import errors
 
     with errors("fta list"):
         analyses = register_analyses(open_service(db, user))
@@ -211,6 +212,7 @@ def import_command(
     """Store a fault tree in the register (replacing one of the same name), with the hazards
     its top event stands for: an audited event; the safety case cites it from then on."""
     from safetycase.cli.evidence import open_service
+    from safetycase.cli.exits import errors
     from safetycase.fta.store import TreeService
 
     ids = tuple(h for h in hazards.replace(",", " ").split() if h)
@@ -237,6 +239,7 @@ def export_command(
 ) -> None:
     """Write a register's fault tree as Open-PSA MEF XML (for SCRAM, XFTA, `fta analyse`)."""
     from safetycase.cli.evidence import open_service
+    from safetycase.cli.exits import errors
     from safetycase.fta.store import TreeService
 
     with errors("fta export"):
@@ -256,6 +259,7 @@ def delete_command(
 ) -> None:
     """Remove a fault tree from the register (its history stays in the audit trail)."""
     from safetycase.cli.evidence import open_service
+    from safetycase.cli.exits import errors
     from safetycase.fta.store import TreeService
 
     with errors("fta delete"):

@@ -122,11 +122,14 @@ def test_case_gaps_lists_the_single_points_of_the_analyses(tmp_path: Path, sqlit
     assert runner.invoke(app, ["init", "--db", sqlite_url, "--user", "alice"]).exit_code == 0
     runner.invoke(app, ["fta", "example", "--out", str(tmp_path / "a")])
     args = ["case", "gaps", "--db", sqlite_url, "--user", "alice", "--json"]
-    plain = json.loads(runner.invoke(app, args).stdout)
+    plain = json.loads(runner.invoke(app, args).stdout)  # the register's own trees
     linked = json.loads(
         runner.invoke(app, [*args, "--analyses", str(tmp_path / "a" / "analyses.toml")]).stdout
     )
-    extra = [g for g in linked if g not in plain]
-    assert {g["kind"] for g in extra} == {"single-point-uncovered"} and len(extra) == 6
+    points = [g for g in plain if g["kind"] == "single-point-uncovered"]
+    assert (
+        len(points) == 6 and [g for g in linked if g["kind"] == "single-point-uncovered"] == points
+    )
+    assert [g for g in linked if g not in plain] == []
     missing = runner.invoke(app, [*args, "--analyses", str(tmp_path / "nothing.toml")])
     assert missing.exit_code == 2 and "nothing.toml: cannot be read" in missing.output

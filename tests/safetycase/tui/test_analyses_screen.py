@@ -10,8 +10,8 @@ from typer.testing import CliRunner
 
 from hazards.service import RegisterService
 from safetycase.analyses import load_analyses, load_register_analyses
-from safetycase.fmea.store import FmeaService
 from safetycase.cli import app as cli
+from safetycase.fmea.store import FmeaService
 from safetycase.tui.analyses.pane import ENV_ANALYSES, AnalysesPane
 from safetycase.tui.app import RiseguardApp
 from safetycase.tui.form import FormDialog
