@@ -31,6 +31,7 @@ from safetycase.persistence import FaultTreeRow
 
 PREFIX = "tree:"
 SEED_AUTHOR = "example-seed"
+NAME_MAX = 128  # the column's size, the same on SQLite and PostgreSQL
 
 
 def tree_entity(name: str) -> str:
@@ -69,7 +70,12 @@ def put_tree(
 ) -> FaultTreeRow:
     """Store (create or replace) the tree `xml` holds, analysed first (FaultTreeError if it
     cannot be), and append its event."""
+    from safetycase.analyses import AnalysesError
+
     tree = parse_mef(xml.encode("utf-8"), "(tree)")
+    for what, name in (("fault tree name", tree.name), ("top gate", top or "")):
+        if len(name) > NAME_MAX:
+            raise AnalysesError(f"{what} {name[:40]}…: expected at most {NAME_MAX} characters")
     analyse(tree, top)  # refuse a tree that cannot be analysed before storing it
     session = repo.session
     row = session.get(FaultTreeRow, tree.name)

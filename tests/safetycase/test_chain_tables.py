@@ -89,3 +89,30 @@ def test_fault_trees_in_the_register_import_export_and_tampering(
     verified = runner.invoke(app, ["audit", "verify", *base])
     assert verified.exit_code == 3
     assert "sc_fault_trees SeatDrops: its rows differ from its last event" in verified.output
+
+
+def test_a_tree_name_too_long_for_the_column_is_one_line(sqlite_url: str, tmp_path: Path) -> None:
+    open_evidence(sqlite_url, "alice").register.close()
+    name = "T" + "x" * 140
+    tree = tmp_path / "long.xml"
+    tree.write_text(
+        f'<opsa-mef><define-fault-tree name="{name}"><define-gate name="top"><or>'
+        '<basic-event name="a"/><basic-event name="b"/></or></define-gate>'
+        '<define-basic-event name="a"><float value="0.1"/></define-basic-event>'
+        '<define-basic-event name="b"><float value="0.1"/></define-basic-event>'
+        "</define-fault-tree></opsa-mef>"
+    )
+    args = [
+        "fta",
+        "import",
+        str(tree),
+        "--hazards",
+        "HZ-001",
+        "--db",
+        sqlite_url,
+        "--user",
+        "alice",
+    ]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2
+    assert "fault tree name Txxx" in result.output and "at most 128 characters" in result.output
