@@ -1,8 +1,9 @@
 """The FMEA worksheet and the fault trees of the pack, with the trees' results and drawings.
 
 `pack_analyses` is the one place the pack gets its analyses from: a manifest when one is given
-(`safetycase.analyses.load_analyses`), else the packaged example set. When the register keeps
-its own analyses (issue 17), that call is switched here and nowhere else.
+(`safetycase.analyses.load_analyses`), else the register's own FMEA and fault trees (under the
+audit chain; the example register is seeded with the EXAMPLE set), as `case gaps` and the
+TUI's Case screen read them.
 """
 
 from __future__ import annotations
@@ -11,7 +12,8 @@ import re
 import textwrap
 from pathlib import Path
 
-from safetycase.analyses import SafetyAnalyses, example_analyses, load_analyses
+from safetycase.analyses import SafetyAnalyses, load_analyses, register_analyses
+from safetycase.evidence_service import EvidenceService
 from safetycase.fmea.worksheet import Worksheet
 from safetycase.fta.drawing import to_dot
 from safetycase.pack.model import Cell, Table
@@ -19,9 +21,9 @@ from safetycase.pack.model import Cell, Table
 _PRIORITY_BAND = {"H": "intolerable", "M": "alarp", "L": "low"}
 
 
-def pack_analyses(manifest: Path | None = None) -> SafetyAnalyses:
-    """The analyses the pack shows: those a manifest names, or the packaged example set."""
-    return load_analyses(manifest) if manifest is not None else example_analyses()
+def pack_analyses(service: EvidenceService, manifest: Path | None = None) -> SafetyAnalyses:
+    """The analyses the pack shows: those a manifest names, or the register's own."""
+    return load_analyses(manifest) if manifest is not None else register_analyses(service)
 
 
 def fmea_sheet(sheet: Worksheet, source: str) -> Table:

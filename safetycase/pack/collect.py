@@ -13,7 +13,7 @@ from hazards.seed import EXAMPLE_NOTE
 from hazards.service import RegisterService
 from safetycase.completeness import Rationale, example_rationales, load_rationales
 from safetycase.evidence_service import EvidenceService
-from safetycase.gaps import find_gaps
+from safetycase.gaps import find_gaps, pl_gaps
 from safetycase.gsn import INTENDED_USE, build_safety_case
 from safetycase.gsn_export import to_dot
 from safetycase.pack import front, sheets
@@ -67,7 +67,8 @@ def collect(
     """Read the register, its evidence, SF records and audit trail once, and lay out the pack.
 
     `analyses` is an analyses manifest and `rationales` a completeness rationales file (both
-    default to the packaged example sets); `drawings=False` skips the Graphviz figures."""
+    default to the register's own analyses and the packaged example rationales); `drawings=False`
+    skips the Graphviz figures."""
     options = options or PackOptions()
     register = service.register
     hazards = register.hazards()
@@ -78,9 +79,10 @@ def collect(
     head = register.head()
     baseline = _baseline_line(register)
     verdicts = SafetyFunctionService(service).verdicts()
-    case = build_safety_case(hazards, method, evidence, service.running, [v for _, v in verdicts])
-    gaps = tuple(find_gaps(hazards, method, evidence))
-    linked = pack_analyses(analyses)
+    functions = [v for _, v in verdicts]
+    linked = pack_analyses(service, analyses)
+    case = build_safety_case(hazards, method, evidence, service.running, functions, linked)
+    gaps = tuple(find_gaps(hazards, method, evidence, linked) + pl_gaps(functions))
     tables = [
         sheets.initial_sheet(hazards, method),
         sheets.residual_sheet(hazards, method),
@@ -89,7 +91,7 @@ def collect(
         completeness_sheet(hazards, _rationales(rationales)),
     ]
     if linked.fmea is not None:
-        tables.append(fmea_sheet(linked.fmea, linked.fmea_source or "packaged example"))
+        tables.append(fmea_sheet(linked.fmea, linked.fmea_source or "the register"))
     if linked.trees:
         tables.append(fault_tree_sheet(linked))
     tables += [
