@@ -102,7 +102,8 @@ def test_gsn_modules_are_legible_and_their_text_is_text(
     for figure, graph in zip(figures, render_layouts([f.dot for f in figures]), strict=True):
         page, scale = figure_page(*size(graph))
         assert DRAWING_FONT_PT * scale >= MIN_FONT_PT, (figure.name, page, scale)
-        assert page == "a4" or figure.fault_tree  # only a large tree needs the A3 fold-out
+        # only a large tree, or a hazard's module that cites its trees, needs the A3 fold-out
+        assert page == "a4" or figure.fault_tree or "Sn-FTA" in figure.dot, figure.name
     text = "\n".join(_pages(out))
     assert "Safety case — module G-HZ-001" in text
     assert "G-HZ-001-C1" in text  # the drawing's text is searchable, not pixels
