@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, Self
 
 from pydantic import (
     AfterValidator,
@@ -21,6 +22,7 @@ from pydantic import (
     Field,
     ValidationInfo,
     field_validator,
+    model_validator,
 )
 
 from hazards.limits import ID_MAX, INT_MAX, NAME_MAX, TEXT_MAX, TIME_MAX, XML_ILLEGAL
@@ -51,6 +53,20 @@ Name = Annotated[str, Field(min_length=1, max_length=NAME_MAX)]
 Timestamp = Annotated[str, Field(max_length=TIME_MAX)]
 HAZARD_ID_PATTERN = r"^[A-Z][A-Z0-9]*-[0-9]{3,}$"
 SAFETY_FUNCTION_PATTERN = r"^SF-[A-Z0-9]+$"
+CONTROL_ID_PATTERN = r"^([A-Z][A-Z0-9]*-[0-9]{3,})/C-([0-9]{4,})$"
+"""A control's stable id (`HZ-001/C-0003`): assigned by the register, never reused."""
+_CONTROL_ID = re.compile(CONTROL_ID_PATTERN)
+
+
+def control_id(hazard_id: str, number: int) -> str:
+    """The stable id of a hazard's control number `number` (`HZ-001/C-0003`)."""
+    return f"{hazard_id}/C-{number:04d}"
+
+
+def control_number(ref: str) -> tuple[str, int] | None:
+    """`HZ-001/C-0003` → (`HZ-001`, 3); None if `ref` is not a control id."""
+    match = _CONTROL_ID.fullmatch(ref)
+    return (match.group(1), int(match.group(2))) if match else None
 
 
 class HazardCategory(StrEnum):
@@ -127,6 +143,7 @@ class Control(BaseModel):
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
+    id: str = Field(default="", pattern=r"^(|[A-Z][A-Z0-9]*-[0-9]{3,}/C-[0-9]{4,})$", max_length=64)
     step: ControlStep
     description: PlainText = Field(min_length=1)
     safety_function: str | None = Field(default=None, pattern=SAFETY_FUNCTION_PATTERN)
@@ -144,6 +161,9 @@ class Estimate(BaseModel):
         """R and band of this estimate under the method."""
         return method.score(self.scores, what)
 
+
+OPTIONAL_FIELDS: tuple[str, ...] = ()
+"""Content fields added after the first release: left out of the stored JSON while empty."""
 
 SIGNATURE_FORMAT = "riseguard-signature/1"
 
@@ -202,13 +222,52 @@ class HazardDraft(BaseModel):
         order = list(Person)
         return tuple(sorted(set(persons), key=order.index))
 
+    @model_validator(mode="after")
+    def _control_ids_own(self) -> Self:
+        """Each control id names this hazard and appears once (blank: assigned on storing)."""
+        seen: set[str] = set()
+        for control in self.controls:
+            if not control.id:
+                continue
+            owner = control_number(control.id)
+            if owner is None or owner[0] != self.id:
+                raise ValueError(f"control {control.id} is not a control id of {self.id}")
+            if control.id in seen:
+                raise ValueError(f"control {control.id} appears twice")
+            seen.add(control.id)
+        return self
+
+    def stored_data(self) -> dict[str, Any]:
+        """The content as JSON data, fields added since the first release left out while
+        empty (so a register's stored text and digests do not change when a field is added)."""
+        data = self.model_dump(mode="json")
+        for name in OPTIONAL_FIELDS:
+            if data.get(name) in ("", [], None):
+                data.pop(name, None)
+        return data
+
     def content_json(self) -> str:
-        """Canonical JSON of the content (what a signature signs)."""
-        return json.dumps(self.model_dump(mode="json"), sort_keys=True, ensure_ascii=False)
+        """Canonical JSON of the content, as the register stores it (control ids included)."""
+        return json.dumps(self.stored_data(), sort_keys=True, ensure_ascii=False)
+
+    def signed_json(self) -> str:
+        """Canonical JSON of what a signature signs: the content without the control ids.
+
+        The ids are the register's bookkeeping (assigned, never edited, under the audit
+        chain); leaving them out keeps every signature made before they existed valid.
+        """
+        data = self.stored_data()
+        for control in data["controls"]:
+            control.pop("id", None)
+        return json.dumps(data, sort_keys=True, ensure_ascii=False)
 
     def digest(self) -> str:
-        """SHA-256 of the canonical content: binds a signature to exactly what was read."""
-        return hashlib.sha256(self.content_json().encode()).hexdigest()
+        """SHA-256 of the signed content: binds a signature to exactly what was read."""
+        return hashlib.sha256(self.signed_json().encode()).hexdigest()
+
+    def control(self, ref: str) -> Control | None:
+        """The control with this stable id, or None."""
+        return next((c for c in self.controls if c.id == ref), None)
 
     @property
     def safety_functions(self) -> tuple[str, ...]:

@@ -25,6 +25,7 @@ from hazards.repository import Repository, row_values
 HAZARD_CREATE = frozenset({"add", "import"})
 HAZARD_REVISE = frozenset({"edit", "import"})
 HAZARD_SIGN = frozenset({"review", "accept"})
+CONTROL_IDS = "control-ids"  # hazards_0004 numbered the stored controls (content unchanged)
 
 
 def state_digest(data: Any) -> str:
@@ -106,6 +107,8 @@ class Replayed:
             current.update(after)
             current.update(revision=revision, updated_by=actor, updated_at=at)
             current["status"] = _status(revision, current["signatures"])
+        elif action == CONTROL_IDS and current is not None:
+            current["controls"] = after.get("controls", current["controls"])
         elif action in HAZARD_SIGN and current is not None and "signature" in after:
             current["signatures"] = [*current["signatures"], after["signature"]]
             current["status"] = after.get("status", current["status"])

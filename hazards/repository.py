@@ -339,6 +339,21 @@ class Repository:
             query = query.where(AuditRow.seq > last_accept)
         return set(self.session.execute(query).scalars())
 
+    def control_numbers_used(self, hazard_id: str) -> int:
+        """The highest control number the hazard ever used (0 if none): every add, edit,
+        import and restore of it keeps its controls, so a deleted control's number is known."""
+        from hazards.control_ids import numbers_in
+
+        query = select(AuditRow.before, AuditRow.after).where(AuditRow.entity == hazard_id)
+        used = {0}
+        for before, after in self.session.execute(query):
+            for text in (before, after):
+                if '"controls"' in text:
+                    data = json.loads(text)
+                    if isinstance(data, dict) and isinstance(data.get("controls"), list):
+                        used |= numbers_in(data["controls"])
+        return max(used)
+
     def event_count(self) -> int:
         """How many events the chain holds."""
         return int(self.session.execute(select(func.count()).select_from(AuditRow)).scalar_one())

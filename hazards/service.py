@@ -26,6 +26,7 @@ from hazards.audit import AuditEvent, AuditReport, utc_now, verify_rows
 from hazards.baseline import BaselineInfo, Snapshot, snapshot
 from hazards.baseline import check_name as check_baseline_name
 from hazards.baseline import diff as baseline_diff
+from hazards.control_ids import assign as assign_control_ids
 from hazards.errors import (
     AlreadyExists,
     BadInput,
@@ -123,10 +124,11 @@ class ImportResult(BaseModel):
 
 
 def _first_revision(draft: HazardDraft, author: str, now: str) -> Hazard:
-    """A new hazard record: revision 1, open, created and last changed by `author` at `now`."""
+    """A new hazard record: revision 1, open, created and last changed by `author` at `now`;
+    its controls numbered C-0001, C-0002, … (ids given with them kept)."""
     return Hazard.model_validate(
         {
-            **draft.model_dump(),
+            **assign_control_ids(draft, None, 0).model_dump(),
             "revision": 1,
             "status": HazardStatus.OPEN,
             "created_by": author,
@@ -556,7 +558,9 @@ class RegisterService:
         return self._checked(Action.ADD, draft.id, work)
 
     def _revise(self, repo: Repository, old: Hazard, new: HazardDraft, action: str) -> Hazard:
-        """Store a new revision by this user (no-op if nothing changed)."""
+        """Store a new revision by this user (no-op if nothing changed); new controls get
+        fresh ids, kept ones keep theirs."""
+        new = assign_control_ids(new, old.controls, repo.control_numbers_used(old.id))
         if new == old.draft():
             return old
         now = utc_now()
@@ -777,6 +781,8 @@ class RegisterService:
             created, edited, restored, unchanged = [], [], [], []
             for item in plan:
                 if item.record is not None:
+                    item = item.model_copy(update={"record": assign_control_ids(item.record, None, 0)})
+                    assert item.record is not None
                     repo.insert(item.record, self.method)
                     repo.append(
                         utc_now(),
@@ -858,7 +864,7 @@ def _create(engine: Engine, user: str, empty: bool, method: RiskMethod | None) -
                     hazard.id,
                     1,
                     None,
-                    draft.model_dump(mode="json"),
+                    hazard.draft().model_dump(mode="json"),
                     note="example register: to be reviewed, not an assessment",
                 )
             _example_signatures(repo, chosen, now)

@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
+
 from alembic import command
 from sqlalchemy import inspect
 
-from hazards.hazard import HazardDraft
-from hazards.persistence import VERSION_TABLE, _alembic_config, write_engine
+from hazards.hazard import Control, HazardDraft
+from hazards.persistence import VERSION_TABLE, _alembic_config, script_heads, write_engine
 from hazards.roles import Role
-from hazards.service import init_register, open_register
-from tests.hazards.conftest import raw_engine
+from hazards.service import RegisterService, init_register, open_register
+from hazards.signing import verify
+from tests.hazards.conftest import give_key, raw_engine
 
 
 def test_upgrade_from_0001_keeps_every_row_and_the_chain(db_url: str) -> None:
@@ -36,10 +40,92 @@ def test_upgrade_from_0001_keeps_every_row_and_the_chain(db_url: str) -> None:
     with engine.connect() as conn:
         version = conn.exec_driver_sql(f"SELECT version_num FROM {VERSION_TABLE}").scalar()
     engine.dispose()
-    assert version == "hazards_0003"
+    assert {version} == script_heads()
     assert upgraded.export("json") == before
     assert upgraded.info().events == events
     assert [u.name for u in upgraded.users()] == ["admin", "rita"]
     report = upgraded.verify_audit()
     assert report.intact, report.message
+    upgraded.close()
+
+
+def _legacy_add(url: str, hazard_id: str, descriptions: list[str]) -> str:
+    """Write a hazard as the register wrote it before hazards_0004 (controls without ids, in
+    the table and in its `add` event); its content text (what its digest was taken over)."""
+    from hazards.audit import utc_now
+    from hazards.hazard import Hazard
+    from hazards.method import default_method
+    from hazards.persistence import HazardRow
+    from hazards.repository import Repository, row_values
+    from sqlalchemy.orm import Session
+
+    data = {
+        "id": hazard_id, "title": "Pinch", "category": "mechanical",
+        "initial": {"scores": {"S": 2, "F": 2, "Ps": 2, "A": 1}},
+        "controls": [{"step": "safeguard", "description": d} for d in descriptions],
+    }  # fmt: skip
+    now = utc_now()
+    hazard = Hazard.model_validate(
+        {**data, "revision": 1, "status": "open", "created_by": "admin", "created_at": now,
+         "updated_by": "admin", "updated_at": now}
+    )  # fmt: skip
+    legacy = hazard.draft().model_dump(mode="json")
+    for control in legacy["controls"]:
+        del control["id"]
+    content = json.dumps(legacy, sort_keys=True, ensure_ascii=False)
+    engine = raw_engine(url)
+    with Session(write_engine(engine)) as session, session.begin():
+        repo = Repository(session)
+        repo.lock()
+        values = row_values(hazard, default_method())
+        session.add(HazardRow(**{**values, "content": content}))
+        repo.append(now, "admin", "add", hazard_id, 1, None, legacy)
+    engine.dispose()
+    return content
+
+
+def test_upgrade_to_0004_numbers_controls_by_position_and_keeps_signatures(db_url: str) -> None:
+    admin = init_register(db_url, "admin", empty=True)
+    give_key(admin)
+    admin.add_user("rita", Role.REVIEWER)
+    rita = RegisterService(admin.engine, admin.url, "rita")
+    give_key(rita, admin)
+    admin.add(
+        HazardDraft.model_validate(
+            {"id": "HZ-100", "title": "Crush", "category": "mechanical",
+             "initial": {"scores": {"S": 1, "F": 1, "Ps": 1, "A": 1}},
+             "controls": [{"step": "design", "description": "gap 25 mm"},
+                          {"step": "information", "description": "label"}]}
+        )
+    )  # fmt: skip
+    rita.accept("HZ-100", 1)
+    admin.close()
+    engine = raw_engine(db_url)
+    with write_engine(engine).begin() as conn:  # the schema before control ids
+        command.downgrade(_alembic_config(conn), "hazards_0003")
+    engine.dispose()
+    legacy = _legacy_add(db_url, "HZ-200", ["cover", "interlock", "light curtain"])
+    old_digest = hashlib.sha256(legacy.encode()).hexdigest()  # what the old code signed
+
+    upgraded = open_register(db_url, "admin", create=False)  # migrates to the newest
+    report = upgraded.verify_audit()
+    assert report.intact, report.message
+    assert [(c.id, c.description) for c in upgraded.get("HZ-200").controls] == [
+        ("HZ-200/C-0001", "cover"),
+        ("HZ-200/C-0002", "interlock"),
+        ("HZ-200/C-0003", "light curtain"),
+    ]
+    assert upgraded.get("HZ-200").draft().digest() == old_digest
+    accepted = upgraded.get("HZ-100")
+    assert accepted.status.value == "accepted" and accepted.revision == 1
+    signature = accepted.signatures[-1]
+    assert signature.digest == accepted.draft().digest()
+    assert verify(signature.public_key, signature.signature, signature.message("HZ-100"))
+    assert [e.action for e in upgraded.history("HZ-200")] == ["add", "control-ids"]
+    # a new control after the upgrade continues the numbering
+    upgraded.add_control(
+        "HZ-200", 1, Control.model_validate({"step": "design", "description": "guard"})
+    )
+    assert upgraded.get("HZ-200").controls[0].id == "HZ-200/C-0004"
+    assert upgraded.verify_audit().intact
     upgraded.close()

@@ -10,7 +10,7 @@ from sqlalchemy import inspect, text
 from hazards.errors import BadInput
 from hazards.hazard import ControlStep, assess
 from hazards.method import BUILTIN_METHODS, default_method
-from hazards.persistence import VERSION_TABLE, resolve_url
+from hazards.persistence import script_heads, VERSION_TABLE, resolve_url
 from hazards.seed import example_hazards
 from hazards.service import init_register, open_register
 from tests.hazards.conftest import raw_engine
@@ -60,9 +60,8 @@ def test_own_version_table_beside_another_packages_migrations(db_url: str) -> No
         assert conn.execute(text("SELECT version_num FROM alembic_version")).scalar() == (
             "safetycase_0007"
         )
-        assert conn.execute(text(f"SELECT version_num FROM {VERSION_TABLE}")).scalar() == (
-            "hazards_0003"
-        )
+        newest = conn.execute(text(f"SELECT version_num FROM {VERSION_TABLE}")).scalar()
+        assert {newest} == script_heads()
     assert {"hz_hazards", "hz_audit", "hz_audit_head"} <= set(inspect(engine).get_table_names())
     engine.dispose()
     service.close()
