@@ -781,7 +781,9 @@ class RegisterService:
             created, edited, restored, unchanged = [], [], [], []
             for item in plan:
                 if item.record is not None:
-                    item = item.model_copy(update={"record": assign_control_ids(item.record, None, 0)})
+                    item = item.model_copy(
+                        update={"record": assign_control_ids(item.record, None, 0)}
+                    )
                     assert item.record is not None
                     repo.insert(item.record, self.method)
                     repo.append(

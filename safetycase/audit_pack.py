@@ -35,13 +35,14 @@ from hazards.method import RiskMethod
 from hazards.seed import EXAMPLE_NOTE
 from hazards.service import RegisterService
 from safetycase.errors import RenderError
-from safetycase.evidence import Evidence, control_ref
+from safetycase.evidence import Evidence
 from safetycase.evidence_service import EvidenceService
 from safetycase.gaps import Gap, find_gaps
 from safetycase.gsn import (
     SafetyCase,
     Support,
     build_safety_case,
+    control_goal_id,
     evidence_for_control,
     evidence_for_hazard,
 )
@@ -127,9 +128,9 @@ def _sheet_rows(
             )
             continue
         measures = "; ".join(
-            f"{control_ref(hazard.id, i)} [{c.step.value}] {c.description}"
+            f"{c.id} [{c.step.value}] {c.description}"
             + (f" ({c.safety_function})" if c.safety_function else "")
-            for i, c in enumerate(hazard.controls, start=1)
+            for c in hazard.controls
         )
         estimate = hazard.residual
         score = assessment.residual
@@ -205,9 +206,9 @@ def collect(service: EvidenceService) -> AuditPack:
     trace_rows: list[tuple[str | int | float | None, ...]] = []
     for hazard in hazards:
         for index, control in enumerate(hazard.controls, start=1):
-            ref = control_ref(hazard.id, index)
+            ref = control.id
             records = evidence_for_control(hazard, index, control, evidence)
-            goal = case.node(f"G-{hazard.id}-C{index}")
+            goal = case.node(control_goal_id(control))
             trace_rows.append(
                 (
                     ref,

@@ -12,13 +12,35 @@ import re
 from enum import StrEnum
 from typing import Annotated, Literal, Self
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
 from device.software_identity import running_identity
-from hazards.hazard import HAZARD_ID_PATTERN, SAFETY_FUNCTION_PATTERN
+from hazards.hazard import (
+    HAZARD_ID_PATTERN,
+    SAFETY_FUNCTION_PATTERN,
+    control_id,
+    control_number,
+)
 
 EVIDENCE_ID_PATTERN = r"^EV-[0-9]{4,}$"
-CONTROL_REF_PATTERN = r"^[A-Z][A-Z0-9]*-[0-9]{3,}:C[1-9][0-9]*$"
+POSITIONAL_REF = re.compile(r"([A-Z][A-Z0-9]*-[0-9]{3,}):C([1-9][0-9]*)")
+"""A control reference of before stable ids (`HZ-001:C2`, the second control in order)."""
+
+
+def _control_link(ref: str) -> str:
+    """A link to a control names its stable id; a positional reference is refused (it would
+    point at whatever control is at that place now)."""
+    if control_number(ref) is not None:
+        return ref
+    if POSITIONAL_REF.fullmatch(ref):
+        raise ValueError(
+            f"{ref} is a positional control reference: name the control by its stable id "
+            f"like HZ-001/C-0002 (`riseguard hazards show {ref.split(':')[0]}` lists them)"
+        )
+    raise ValueError(f"{ref[:60]!r} is not a control id like HZ-001/C-0002")
+
+
+ControlLink = Annotated[str, AfterValidator(_control_link)]
 PAPER_DURABILITY_CYCLES = 150
 
 
@@ -192,7 +214,7 @@ class EvidenceDraft(_Frozen):
     config_hash: str = Field(default_factory=default_config_hash)
     safety_functions: tuple[Annotated[str, Field(pattern=SAFETY_FUNCTION_PATTERN)], ...] = ()
     hazards: tuple[Annotated[str, Field(pattern=HAZARD_ID_PATTERN)], ...] = ()
-    controls: tuple[Annotated[str, Field(pattern=CONTROL_REF_PATTERN)], ...] = ()
+    controls: tuple[ControlLink, ...] = ()
     source: str = ""
     observed_at: str = ""
 
@@ -321,14 +343,13 @@ def _judge_reproduction(details: ReproductionDetails) -> Result:
     return Result.PASS
 
 
-def parse_control_ref(ref: str) -> tuple[str, int]:
-    """`HZ-001:C2` → (`HZ-001`, 2): a hazard's second control in ISO 12100 order."""
-    match = re.fullmatch(r"([A-Z][A-Z0-9]*-[0-9]{3,}):C([1-9][0-9]*)", ref)
-    if match is None:
-        raise ValueError(f"{ref!r} is not a control reference like HZ-001:C2")
-    return match.group(1), int(match.group(2))
+def control_hazard(ref: str) -> str:
+    """The hazard a control link belongs to (`HZ-001/C-0002` → `HZ-001`)."""
+    return ref.split("/")[0]
 
 
-def control_ref(hazard_id: str, index: int) -> str:
-    """The reference of a hazard's control by its 1-based position (`HZ-001:C2`)."""
-    return f"{hazard_id}:C{index}"
+def stored_control_ref(ref: str) -> str:
+    """A control link as stored: a positional one written before stable ids (`HZ-001:C2`)
+    means the control that migration hazards_0004 numbered by that position (`HZ-001/C-0002`)."""
+    match = POSITIONAL_REF.fullmatch(ref)
+    return control_id(match.group(1), int(match.group(2))) if match else ref

@@ -34,6 +34,7 @@ from safetycase.evidence import (
     Result,
     TemperatureDetails,
     TemperatureReading,
+    control_hazard,
     judge,
     running_version,
 )
@@ -163,7 +164,7 @@ class EvidenceService:
             records = [
                 r
                 for r in records
-                if hazard in r.hazards or any(c.split(":")[0] == hazard for c in r.controls)
+                if hazard in r.hazards or any(control_hazard(c) == hazard for c in r.controls)
             ]
         if safety_function is not None:
             records = [r for r in records if safety_function in r.safety_functions]
@@ -377,7 +378,7 @@ class EvidenceService:
         controls: Iterable[str] = (),
         safety_functions: Iterable[str] = (),
     ) -> Evidence:
-        """Add what a record supports (hazards, controls `HZ-001:C2`, safety functions)."""
+        """Add what a record supports (hazards, controls `HZ-001/C-0002`, safety functions)."""
 
         def work(repo: Repository, store: EvidenceStore) -> Evidence:
             old = store.get(evidence_id)

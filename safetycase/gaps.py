@@ -16,13 +16,11 @@ from typing import TYPE_CHECKING
 from pydantic import BaseModel, ConfigDict
 
 from device.software_identity import identity_diff
-from hazards.hazard import Control, Hazard, assess
+from hazards.hazard import Control, Hazard, assess, control_number
 from hazards.method import RiskMethod
 from safetycase.evidence import (
     Evidence,
     Result,
-    control_ref,
-    parse_control_ref,
     running_version,
 )
 from safetycase.evidence_service import EvidenceService
@@ -53,7 +51,7 @@ class GapKind(StrEnum):
 
 
 class Gap(BaseModel):
-    """One row: the kind, the item to jump to (hazard, `HZ-001:C2`, evidence id), a message."""
+    """One row: the kind, the item to jump to (hazard, `HZ-001/C-0002`, evidence id), a message."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
@@ -182,7 +180,7 @@ def _hazard_gaps(
 
 def _control_gap(hazard: Hazard, index: int, control: Control, records: list[Evidence]) -> Gap:
     """A control without passing evidence: none at all, or what its records are instead."""
-    ref = control_ref(hazard.id, index)
+    ref = control.id
     how = (
         f"no evidence for {control.safety_function}"
         if control.safety_function
@@ -203,8 +201,9 @@ def _link_gaps(record: Evidence, known: dict[str, Hazard]) -> list[Gap]:
     """The record's links to controls and hazards that are not in the register."""
     rows: list[Gap] = []
     for ref in record.controls:
-        hid, index = parse_control_ref(ref)
-        if hid not in known or index > len(known[hid].controls):
+        owner = control_number(ref)
+        hid = owner[0] if owner else ref
+        if hid not in known or known[hid].control(ref) is None:
             rows.append(
                 _gap(
                     GapKind.BROKEN_LINK,

@@ -17,7 +17,7 @@ from pydantic import BaseModel, ConfigDict
 
 from hazards.hazard import Control, Hazard, HazardStatus, assess
 from hazards.method import RiskMethod
-from safetycase.evidence import Evidence, Result, control_ref
+from safetycase.evidence import Evidence, Result
 from safetycase.evidence_service import EvidenceService
 
 if TYPE_CHECKING:
@@ -86,7 +86,7 @@ class GsnNode(BaseModel):
     supported_by: tuple[str, ...] = ()
     in_context_of: tuple[str, ...] = ()
     support: Support
-    ref: str | None = None  # hazard id, control ref (HZ-001:C2), evidence id: where to jump
+    ref: str | None = None  # hazard id, control id (HZ-001/C-0002), evidence id: where to jump
 
     @property
     def undeveloped(self) -> bool:
@@ -130,14 +130,19 @@ class SafetyCase(BaseModel):
 def evidence_for_control(
     hazard: Hazard, index: int, control: Control, evidence: Sequence[Evidence]
 ) -> list[Evidence]:
-    """The records supporting a control: by its safety function ID, or linked to `HZ-001:C2`."""
-    ref = control_ref(hazard.id, index)
+    """The records supporting a control: by its safety function ID, or linked to its id."""
+    ref = control.id
     return [
         e
         for e in evidence
         if ref in e.controls
         or (control.safety_function is not None and control.safety_function in e.safety_functions)
     ]
+
+
+def control_goal_id(control: Control) -> str:
+    """The GSN goal of a control, named by its stable id (`G-HZ-001-C-0002`)."""
+    return "G-" + control.id.replace("/", "-")
 
 
 def evidence_for_hazard(hazard: Hazard, evidence: Sequence[Evidence]) -> list[Evidence]:
@@ -283,8 +288,8 @@ class _CaseBuilder:
 
     def _control_goal(self, hazard: Hazard, index: int, control: Control) -> GsnNode:
         """The goal that a control is effective, over the solutions of its evidence."""
-        ref = control_ref(hazard.id, index)
-        goal_id = f"G-{hazard.id}-C{index}"
+        ref = control.id
+        goal_id = control_goal_id(control)
         records = evidence_for_control(hazard, index, control, self.evidence)
         sn_ids = [self.solution(r) for r in records]
         sf = f" [{control.safety_function}]" if control.safety_function else ""

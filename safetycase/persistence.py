@@ -29,6 +29,7 @@ from safetycase.evidence import (
     Result,
     TemperatureDetails,
     TemperatureReading,
+    stored_control_ref,
 )
 
 VERSION_TABLE = "alembic_version_safetycase"
@@ -293,7 +294,7 @@ class EvidenceStore:
             config_hash=row.config_hash,
             safety_functions=tuple(json.loads(row.safety_functions)),
             hazards=tuple(json.loads(row.hazards)),
-            controls=tuple(json.loads(row.controls)),
+            controls=tuple(stored_control_ref(c) for c in json.loads(row.controls)),
             source=row.source,
             observed_at=row.observed_at,
             result=Result(row.result),

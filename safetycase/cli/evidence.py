@@ -32,7 +32,9 @@ HazardLinks = Annotated[
 ]
 ControlLinks = Annotated[
     list[str] | None,
-    typer.Option("--control", help="control it supports, e.g. HZ-001:C2 (repeatable)"),
+    typer.Option(
+        "--control", help="control it supports by its id, e.g. HZ-001/C-0002 (repeatable)"
+    ),
 ]
 SfLinks = Annotated[
     list[str] | None, typer.Option("--sf", help="safety function ID it supports (repeatable)")

@@ -52,12 +52,13 @@ def test_upgrade_from_0001_keeps_every_row_and_the_chain(db_url: str) -> None:
 def _legacy_add(url: str, hazard_id: str, descriptions: list[str]) -> str:
     """Write a hazard as the register wrote it before hazards_0004 (controls without ids, in
     the table and in its `add` event); its content text (what its digest was taken over)."""
+    from sqlalchemy.orm import Session
+
     from hazards.audit import utc_now
     from hazards.hazard import Hazard
     from hazards.method import default_method
     from hazards.persistence import HazardRow
     from hazards.repository import Repository, row_values
-    from sqlalchemy.orm import Session
 
     data = {
         "id": hazard_id, "title": "Pinch", "category": "mechanical",

@@ -10,7 +10,7 @@ from sqlalchemy import inspect, text
 from hazards.errors import BadInput
 from hazards.hazard import ControlStep, assess
 from hazards.method import BUILTIN_METHODS, default_method
-from hazards.persistence import script_heads, VERSION_TABLE, resolve_url
+from hazards.persistence import VERSION_TABLE, resolve_url, script_heads
 from hazards.seed import example_hazards
 from hazards.service import init_register, open_register
 from tests.hazards.conftest import raw_engine

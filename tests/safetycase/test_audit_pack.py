@@ -22,7 +22,9 @@ def pack(tmp_path_factory: pytest.TempPathFactory) -> tuple[EvidenceService, Pat
     """One register with a little evidence, exported once in all three formats."""
     root = tmp_path_factory.mktemp("pack")
     service = open_evidence(f"sqlite:///{root / 'register.db'}", "alice")
-    service.add_document("fixings inspection", document_type="inspection", controls=["HZ-011:C1"])
+    service.add_document(
+        "fixings inspection", document_type="inspection", controls=["HZ-011/C-0001"]
+    )
     export_audit(service, root / "out", ["xlsx", "html", "pdf"], pdf=draw_pdf)
     return service, root / "out"
 

@@ -76,7 +76,7 @@ def test_evidence_from_another_version_is_stale(service: EvidenceService) -> Non
 
 
 def test_list_filters_by_kind_hazard_and_safety_function(service: EvidenceService) -> None:
-    doc = service.add_document("meeting", document_type="meeting", controls=["HZ-003:C1"])
+    doc = service.add_document("meeting", document_type="meeting", controls=["HZ-003/C-0001"])
     log = service.start_temperature_log("temps", safety_functions=["SF-THERMAL"])
     assert [e.id for e in service.list_evidence(EvidenceKind.DOCUMENT)] == [doc.id]
     assert [e.id for e in service.list_evidence(hazard="HZ-003")] == [doc.id]
@@ -135,9 +135,9 @@ def test_bad_input_names_the_field_and_writes_nothing(service: EvidenceService) 
 
 def test_link_adds_what_a_record_supports(service: EvidenceService) -> None:
     doc = service.add_document("inspection")
-    linked = service.link(doc.id, controls=["HZ-011:C1"], hazards=["HZ-011"])
-    assert linked.controls == ("HZ-011:C1",) and linked.hazards == ("HZ-011",)
-    assert service.link(doc.id, controls=["HZ-011:C1"]).controls == ("HZ-011:C1",)
+    linked = service.link(doc.id, controls=["HZ-011/C-0001"], hazards=["HZ-011"])
+    assert linked.controls == ("HZ-011/C-0001",) and linked.hazards == ("HZ-011",)
+    assert service.link(doc.id, controls=["HZ-011/C-0001"]).controls == ("HZ-011/C-0001",)
 
 
 def test_storage_round_trip_and_own_version_table(db_url: str) -> None:

@@ -57,7 +57,7 @@ def test_verification_evidence_is_matched_by_safety_function_id(
     case = compute_safety_case(service)
     hz001 = service.register.get("HZ-001")
     index = next(i for i, c in enumerate(hz001.controls, 1) if c.safety_function == "SF-SYNC")
-    goal = case.node(f"G-HZ-001-C{index}")
+    goal = case.node(f"G-HZ-001-C-{index:04d}")
     assert goal.supported_by == (f"Sn-{record.id}",)
     assert goal.support is Support.SUPPORTED
     assert case.node(f"Sn-{record.id}").type is GsnType.SOLUTION
@@ -111,10 +111,10 @@ def test_gaps_appear_and_disappear(service: EvidenceService) -> None:
         "HZ-100", 1, Control(step=ControlStep.DESIGN, description="Non-slip cover fabric")
     )
     assert GapKind.HAZARD_WITHOUT_CONTROLS not in _kinds(service, "HZ-100")
-    assert _kinds(service, "HZ-100:C1") == {GapKind.CONTROL_WITHOUT_EVIDENCE}
+    assert _kinds(service, "HZ-100/C-0001") == {GapKind.CONTROL_WITHOUT_EVIDENCE}
 
-    service.add_document("cover inspection", document_type="inspection", controls=["HZ-100:C1"])
-    assert _kinds(service, "HZ-100:C1") == set()
+    service.add_document("cover inspection", document_type="inspection", controls=["HZ-100/C-0001"])
+    assert _kinds(service, "HZ-100/C-0001") == set()
 
     # residual in the ALARP band without a rationale
     hazard = register.score("HZ-100", hazard.revision, residual={"S": 3, "F": 2})
@@ -133,6 +133,6 @@ def test_gaps_appear_and_disappear(service: EvidenceService) -> None:
 
 
 def test_a_link_to_a_control_that_does_not_exist_is_a_gap(service: EvidenceService) -> None:
-    record = service.add_document("stray", controls=["HZ-001:C9"])
+    record = service.add_document("stray", controls=["HZ-001/C-0009"])
     gaps = [g for g in compute_gaps(service) if g.kind is GapKind.BROKEN_LINK]
-    assert [(g.item, "HZ-001:C9" in g.message) for g in gaps] == [(record.id, True)]
+    assert [(g.item, "HZ-001/C-0009" in g.message) for g in gaps] == [(record.id, True)]

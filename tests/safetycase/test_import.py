@@ -109,13 +109,13 @@ def test_verification_json_gives_one_record_per_safety_function(
     service: EvidenceService, tmp_path: Path
 ) -> None:
     path = verify_json(tmp_path, [sf_record("SF-SYNC"), sf_record("SF-OVERLOAD", runs=5, passes=4)])
-    summary = import_verification(service, path, Links(controls=("HZ-004:C2",)))
+    summary = import_verification(service, path, Links(controls=("HZ-004/C-0002",)))
     sync, overload = service.list_evidence()
     assert len(summary.created) == 2
     assert isinstance(sync.details, VerificationDetails)
     assert sync.safety_functions == ("SF-SYNC",) and sync.result is Result.PASS
     assert sync.details.worst_travel_after_stop_mm == 0.4
-    assert overload.result is Result.FAIL and overload.controls == ("HZ-004:C2",)
+    assert overload.result is Result.FAIL and overload.controls == ("HZ-004/C-0002",)
     assert sync.config_hash == "4e26f6373a3d935c"
     again = import_verification(service, path)
     assert again.created == () and len(service.list_evidence()) == 2
@@ -174,7 +174,7 @@ def test_reproduction_evaluation_passes_within_its_limit(
     }
     path = tmp_path / "eval.json"
     path.write_text(json.dumps(data), encoding="utf-8")
-    import_reproduction(service, path, limit_pct=5.0, links=Links(controls=("HZ-008:C1",)))
+    import_reproduction(service, path, limit_pct=5.0, links=Links(controls=("HZ-008/C-0001",)))
     data["hip_median_nearest_mm"] = 25.0  # above 5 % of 400 mm
     path.write_text(json.dumps(data), encoding="utf-8")
     import_reproduction(service, path, limit_pct=5.0)

@@ -53,7 +53,7 @@ def jump_target(ref: str | None) -> tuple[str, str] | None:
         return ("evidence", ref)
     if ref.startswith("SF-"):  # a safety function's record: `riseguard sf show`, no screen yet
         return None
-    hazard = ref.split(":")[0]
+    hazard = ref.split("/")[0]
     if "-" in hazard and hazard[:1].isalpha():
         return ("hazard", hazard)
     return None

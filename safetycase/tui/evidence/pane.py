@@ -250,7 +250,7 @@ class EvidencePane(Vertical):
             return
         fields = [
             FormField("hazards", "Hazards", placeholder="HZ-011, HZ-006"),
-            FormField("controls", "Controls", placeholder="HZ-011:C1 (hazard:control number)"),
+            FormField("controls", "Controls", placeholder="HZ-011/C-0001 (the control's id)"),
             FormField("sfs", "Safety functions", placeholder="SF-THERMAL"),
         ]
         supports = [*record.hazards, *record.controls, *record.safety_functions]

@@ -54,10 +54,10 @@ async def test_log_a_cycle_and_a_reading_by_hand(admin: RegisterService) -> None
         table.move_cursor(row=table.get_row_index(campaign.id))
         await pilot.press("k")
         await settle(pilot)
-        app.screen.query_one("#form-controls", Input).value = "HZ-011:C1"
+        app.screen.query_one("#form-controls", Input).value = "HZ-011/C-0001"
         await pilot.press("ctrl+s")
         await settle(pilot)
-        assert app.evidence.get(campaign.id).controls == ("HZ-011:C1",)
+        assert app.evidence.get(campaign.id).controls == ("HZ-011/C-0001",)
 
 
 async def test_durability_campaign_on_the_simulated_robot_with_progress(
