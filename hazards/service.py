@@ -76,6 +76,7 @@ from hazards.signing import (
     public_key_text,
     sign,
 )
+from hazards.suspect import Reliance, reliance
 
 ENV_USER = "RISEGUARD_USER"
 SEED_AUTHOR = "example-seed"
@@ -459,6 +460,11 @@ class RegisterService:
         """The audit trail (the newest `limit` events), oldest first."""
         with self._reader() as repo:
             return repo.events(limit=limit)
+
+    def reliance(self) -> Reliance:
+        """Control changes and what relied on them (signatures, evidence), from the trail."""
+        with self._reader() as repo:
+            return reliance(repo.audit_rows())
 
     def verify_audit(self) -> AuditReport:
         """Recompute the hash chain and replay it against the tables: intact with a count, or

@@ -27,6 +27,7 @@ from safetycase.evidence_service import EvidenceService
 from safetycase.gsn import current_acceptance, evidence_for_control
 
 if TYPE_CHECKING:
+    from hazards.suspect import Reliance
     from safetycase.analyses import SafetyAnalyses
     from safetycase.completeness import Matrix
     from safetycase.functional_safety.records import SfVerdict
@@ -48,6 +49,8 @@ class GapKind(StrEnum):
     MATRIX_CELL_EMPTY = "matrix-cell-empty"
     PL_NOT_SHOWN = "pl-not-shown"
     MATRIX_CONTRADICTED = "matrix-contradicted"
+    SUSPECT_EVIDENCE = "suspect-evidence"
+    SUSPECT_SIGNATURE = "suspect-signature"
 
 
 class Gap(BaseModel):
@@ -291,12 +294,52 @@ def pl_gaps(verdicts: Sequence[SfVerdict]) -> list[Gap]:
     ]
 
 
+def suspect_gaps(relied: Reliance, evidence: Sequence[Evidence]) -> list[Gap]:
+    """Signatures and evidence that relied on a control which changed after them: suspect
+    until the hazard is signed again, or the record re-run or linked again."""
+    rows: list[Gap] = []
+    for signed, change in relied.suspect_signatures():
+        rows.append(
+            _gap(
+                GapKind.SUSPECT_SIGNATURE,
+                change.hazard,
+                change.hazard,
+                f"{change.hazard}: the {signed.meaning} of r{signed.revision} by {signed.signer} "
+                f"relied on {change.control}, {_changed(change.what, change.revision)}: "
+                f"review {change.hazard} again",
+            )
+        )
+    for record in evidence:
+        for ref in record.controls:
+            change = relied.suspect_link(record.id, ref)
+            if change is None:
+                continue
+            rows.append(
+                _gap(
+                    GapKind.SUSPECT_EVIDENCE,
+                    record.id,
+                    change.hazard,
+                    f"{record.id} supports {ref}, {_changed(change.what, change.revision)} "
+                    f"after the record: re-run it, or link it again "
+                    f"(`riseguard evidence link {record.id} --control {ref}`)",
+                )
+            )
+    return rows
+
+
+def _changed(what: str, revision: int | None) -> str:
+    at = f" in r{revision}" if revision is not None else ""
+    return f"which was removed{at}" if what == "removed" else f"whose {what} changed{at}"
+
+
 def compute_gaps(service: EvidenceService, analyses: SafetyAnalyses | None = None) -> list[Gap]:
-    """The gaps of an open register and its evidence, on the running version, and each safety
-    function whose PL ≥ PLr is not shown."""
+    """The gaps of an open register and its evidence, on the running version, what relied on
+    a control that changed since, and each safety function whose PL ≥ PLr is not shown."""
     from safetycase.sf_service import SafetyFunctionService
 
     register = service.register
-    rows = find_gaps(register.hazards(), register.method, service.list_evidence(), analyses)
+    evidence = service.list_evidence()
+    rows = find_gaps(register.hazards(), register.method, evidence, analyses)
+    rows.extend(suspect_gaps(register.reliance(), evidence))
     rows.extend(pl_gaps([v for _, v in SafetyFunctionService(service).verdicts()]))
     return rows

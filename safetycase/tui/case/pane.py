@@ -19,7 +19,7 @@ from textual.widgets.tree import TreeNode
 
 from hazards.errors import RegisterError
 from safetycase.evidence_service import EvidenceService
-from safetycase.gaps import Gap, find_gaps, pl_gaps
+from safetycase.gaps import Gap, find_gaps, pl_gaps, suspect_gaps
 from safetycase.gsn import GsnNode, GsnType, SafetyCase, Support, build_safety_case
 from safetycase.sf_service import SafetyFunctionService
 
@@ -107,6 +107,7 @@ class CasePane(Vertical):
                 hazards, register.method, evidence, self.evidence.running, functions
             )
             gaps = find_gaps(hazards, register.method, evidence) + pl_gaps(functions)
+            gaps += suspect_gaps(register.reliance(), evidence)
         except RegisterError as exc:
             self.app.call_from_thread(self.app.notify, str(exc), severity="error")
             return
