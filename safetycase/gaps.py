@@ -311,15 +311,15 @@ def suspect_gaps(relied: Reliance, evidence: Sequence[Evidence]) -> list[Gap]:
         )
     for record in evidence:
         for ref in record.controls:
-            change = relied.suspect_link(record.id, ref)
-            if change is None:
+            linked = relied.suspect_link(record.id, ref)
+            if linked is None:
                 continue
             rows.append(
                 _gap(
                     GapKind.SUSPECT_EVIDENCE,
                     record.id,
-                    change.hazard,
-                    f"{record.id} supports {ref}, {_changed(change.what, change.revision)} "
+                    linked.hazard,
+                    f"{record.id} supports {ref}, {_changed(linked.what, linked.revision)} "
                     f"after the record: re-run it, or link it again "
                     f"(`riseguard evidence link {record.id} --control {ref}`)",
                 )
