@@ -21,6 +21,7 @@ from hazards.audit import Row
 from hazards.hazard import STORED, Hazard
 from hazards.method import RiskMethod
 from hazards.repository import Repository, row_values
+from hazards.signing import key_event_problem
 
 HAZARD_CREATE = frozenset({"add", "import"})
 HAZARD_REVISE = frozenset({"edit", "import"})
@@ -46,6 +47,7 @@ class Replayed:
     evidence: dict[str, str | None] = field(default_factory=dict)
     last: dict[str, int] = field(default_factory=dict)  # entity -> seq of its newest event
     baselines: dict[str, str] = field(default_factory=dict)  # name -> content hash
+    key_problems: list[str] = field(default_factory=list)  # key events without their proofs
 
     def apply(self, row: Row) -> None:
         """Replay one event (rows in chain order; refusals and reads change nothing)."""
@@ -55,7 +57,7 @@ class Replayed:
         after = json.loads(after_text) if after_text else None
         self.last[entity] = seq
         if entity.startswith("user:"):
-            self._user(entity[5:], action, actor, at, after)
+            self._user(entity[5:], action, actor, seq, after)
         elif entity.startswith("baseline:") and isinstance(after, dict):
             self.baselines[entity[9:]] = str(after.get("content_hash"))
         elif entity.startswith("evidence:"):
@@ -66,12 +68,16 @@ class Replayed:
         elif isinstance(after, dict):
             self._hazard(entity, action, revision, actor, at, after)
 
-    def _user(self, name: str, action: str, actor: str, at: str, after: Any) -> None:
+    def _user(self, name: str, action: str, actor: str, seq: int, after: Any) -> None:
         if action == "user-removed":
             self.users.pop(name, None)
             return
         old = self.users.get(name)
-        if action == "user-key" and old is not None:
+        if action in ("user-key", "user-key-revoked") and old is not None:
+            if action == "user-key" and "proof" in after:  # events before proofs: unconfirmed
+                problem = key_event_problem(name, old["public_key"], after)
+                if problem is not None:
+                    self.key_problems.append(f"hz_audit #{seq} user-key: {problem}")
             old["public_key"] = after.get("public_key")
             return
         self.users[name] = {
@@ -163,7 +169,8 @@ def _shown(value: Any) -> str:
 def first_disagreement(repo: Repository, replayed: Replayed, method: RiskMethod) -> str | None:
     """The first table row that differs from the replayed events, as one line (None if none)."""
     return (
-        _method_problem(repo, replayed)
+        (replayed.key_problems[0] if replayed.key_problems else None)
+        or _method_problem(repo, replayed)
         or _user_problem(repo, replayed)
         or _hazard_problem(repo, replayed, method)
         or _baseline_problem(repo, replayed)

@@ -354,6 +354,30 @@ class Repository:
                         used |= numbers_in(data["controls"])
         return max(used)
 
+    def key_registration(self, name: str) -> dict[str, Any] | None:
+        """The `after` of the user's newest `user-key` event (their key and its proof)."""
+        query = (
+            select(AuditRow.after)
+            .where(AuditRow.entity == f"user:{name}", AuditRow.action == "user-key")
+            .order_by(AuditRow.seq.desc())
+            .limit(1)
+        )
+        text = self.session.execute(query).scalar_one_or_none()
+        data = json.loads(text) if text else None
+        return data if isinstance(data, dict) else None
+
+    def key_confirmed(self, user: User) -> bool:
+        """Whether the user's registered key came with their proof of possession."""
+        from hazards.signing import key_event_problem
+
+        registration = self.key_registration(user.name)
+        return (
+            user.public_key is not None
+            and registration is not None
+            and registration.get("public_key") == user.public_key
+            and key_event_problem(user.name, None, registration) is None
+        )
+
     def event_count(self) -> int:
         """How many events the chain holds."""
         return int(self.session.execute(select(func.count()).select_from(AuditRow)).scalar_one())

@@ -71,9 +71,11 @@ from hazards.signing import (
     SigningError,
     example_key,
     key_path,
+    key_statement,
     load_key,
     passphrase_from_env,
     public_key_text,
+    replacement_statement,
     sign,
 )
 from hazards.suspect import Reliance, reliance
@@ -347,14 +349,57 @@ class RegisterService:
 
         return self._checked(Action.MANAGE_USERS, f"user:{name}", work)
 
-    def set_key(self, name: str, public_key: str) -> User:
-        """Register a user's public key: their own first key, or any change by an admin.
+    def register_key(
+        self, key: Ed25519PrivateKey, previous: Ed25519PrivateKey | None = None
+    ) -> User:
+        """Register this user's own public key, proving possession: the key signs (user, key,
+        time), and the event carrying that proof is checked again by every `audit verify`.
 
-        A first key binds a name to whoever holds the private key from then on, so a user
-        registers their own only as who they are to the system (the OS login, or the
-        PostgreSQL session user on a server), never as a `--user` claim; an admin may set
-        or replace any key (a lost one). Every change is an event in the chain.
+        Only as who one is to the system (the OS login, or the PostgreSQL session user on a
+        server), never on someone else's behalf, not even by an admin. A key that replaces
+        one not revoked needs the old key's signature too (`previous`); the same key again
+        confirms a key registered before proofs existed.
         """
+        name = self.user
+        identity = self.identity()
+        at = utc_now()
+        public = public_key_text(key)
+        after: dict[str, Any] = {
+            "public_key": public,
+            "at": at,
+            "proof": sign(key, key_statement(name, public, at)),
+        }
+
+        def work(repo: Repository) -> User:
+            old = repo.user(name)
+            if old is None:
+                raise NotFound(f"{name} is not a user of this register")
+            if name != identity:
+                raise PermissionDenied(
+                    f"{name} may not register a key: a user registers only their own key, as "
+                    f"who they are to the system ({identity})"
+                )
+            if old.public_key and old.public_key != public:
+                if previous is None or public_key_text(previous) != old.public_key:
+                    raise RuleViolation(
+                        f"{name} has another key registered: replace it with "
+                        f"`riseguard keys rotate` (the old key signs the new one), or ask an "
+                        f"admin to revoke it first (`riseguard keys revoke {name}`)"
+                    )
+                statement = replacement_statement(name, old.public_key, public, at)
+                after["endorsement"] = sign(previous, statement)
+            user = old.model_copy(update={"public_key": public})
+            repo.put_user(user)
+            repo.append(
+                at, name, "user-key", f"user:{name}", None, {"public_key": old.public_key}, after
+            )
+            return user
+
+        return self._checked(Action.READ, f"user:{name}", work)
+
+    def revoke_key(self, name: str) -> User:
+        """Revoke a user's key (an admin, or the user themself): they can sign again only
+        after registering a key of their own."""
         check_user_name(name)
         identity = self.identity()
 
@@ -363,21 +408,23 @@ class RegisterService:
             if old is None:
                 raise NotFound(f"{name} is not a user of this register")
             acting = repo.user(self.user)
-            own_first = name == self.user == identity and old.public_key is None
-            if not own_first and (acting is None or acting.role != Role.ADMIN):
+            own = name == self.user == identity
+            if not own and (acting is None or acting.role != Role.ADMIN):
                 raise PermissionDenied(
-                    f"{self.user} may not set the key of {name}: a user registers their own "
-                    f"first key as who they are to the system ({identity}), an admin any key"
+                    f"{self.user} may not revoke the key of {name}: an admin may"
                 )
-            user = old.model_copy(update={"public_key": public_key})
+            if old.public_key is None:
+                raise RuleViolation(f"{name} has no key to revoke")
+            user = old.model_copy(update={"public_key": None})
             repo.put_user(user)
             repo.append(
                 utc_now(),
                 self.user,
-                "user-key",
+                "user-key-revoked",
                 f"user:{name}",
-                before={"public_key": old.public_key},
-                after={"public_key": public_key},
+                None,
+                {"public_key": old.public_key},
+                {"public_key": None},
             )
             return user
 
@@ -646,12 +693,19 @@ class RegisterService:
         the role may not sign anyway (the write then refuses and logs it)."""
         with self._read() as repo:
             user = repo.user(self.user)
+            confirmed = user is not None and repo.key_confirmed(user)
         if user is None or not allowed(user.role, action):
             return None
         if user.public_key is None:
             raise SigningError(
                 f"{self.user} has no public key in this register: create a key pair with "
                 f"`riseguard keys create`"
+            )
+        if not confirmed:
+            raise SigningError(
+                f"the key registered for {self.user} carries no proof that {self.user} holds "
+                f"it (set before proofs, or by an admin): confirm it with `riseguard keys "
+                f"confirm` as {self.user}"
             )
         key = load_key(self.user, self.passphrase)
         if public_key_text(key) != user.public_key:
@@ -896,8 +950,11 @@ def _example_signatures(repo: Repository, method: RiskMethod, now: str) -> None:
         public_key=public,
     )  # fmt: skip
     repo.put_user(reviewer)
-    after = {"role": Role.REVIEWER.value, "public_key": public}
-    repo.append(now, SEED_AUTHOR, "user", f"user:{EXAMPLE_REVIEWER}", None, None, after)
+    entity = f"user:{EXAMPLE_REVIEWER}"
+    repo.append(now, SEED_AUTHOR, "user", entity, None, None, {"role": Role.REVIEWER.value})
+    proof = sign(key, key_statement(EXAMPLE_REVIEWER, public, now))  # the key registers itself
+    registration = {"public_key": public, "at": now, "proof": proof}
+    repo.append(now, EXAMPLE_REVIEWER, "user-key", entity, None, {"public_key": None}, registration)
     note = "EXAMPLE signature with the EXAMPLE key: not a real review"
     hazard = _signed(repo, method, hazard, EXAMPLE_REVIEWER, "reviewed", note, key, now)
     _signed(repo, method, hazard, EXAMPLE_REVIEWER, "accepted", note, key, now)

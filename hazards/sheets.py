@@ -725,12 +725,18 @@ def _valid_rows(raw: Raw, method: RiskMethod) -> tuple[list[SheetRow], list[str]
 
 
 def _signature_problem(
-    record: Hazard, signature: Signature, users: Mapping[str, User], importer: str
+    record: Hazard,
+    signature: Signature,
+    users: Mapping[str, User],
+    importer: str,
+    confirmed: set[str] | None = None,
 ) -> str | None:
     """Why a restored signature cannot be taken as it is, or None if it verifies."""
     user = users.get(signature.signer)
     if user is None:
         return f"{signature.signer} is not a user of this register"
+    if confirmed is not None and user.public_key and user.name not in confirmed:
+        return f"the key registered for {user.name} carries no proof that they hold it"
     if signature.signer == importer:
         return f"it is by {importer}, who imports it: sign it in this register instead"
     if user.public_key is None or not signature.signature:
@@ -748,14 +754,18 @@ def _signature_problem(
 
 
 def _record_problems(
-    row: SheetRow, users: Mapping[str, User], importer: str, method: RiskMethod
+    row: SheetRow,
+    users: Mapping[str, User],
+    importer: str,
+    method: RiskMethod,
+    confirmed: set[str] | None = None,
 ) -> list[str]:
     """Every reason a restored record is refused: its signatures and the acceptance rules."""
     record = row.record
     assert record is not None
     problems = []
     for number, signature in enumerate(record.signatures, start=1):
-        reason = _signature_problem(record, signature, users, importer)
+        reason = _signature_problem(record, signature, users, importer, confirmed)
         if reason is not None:
             problems.append(
                 f"{row.label}: {record.id}: signature {number} ({signature.meaning} by "
@@ -787,6 +797,7 @@ def plan_import(
     plan: list[PlanItem] = []
     existing = repo.hazards_by_id(row.draft.id for row in rows)
     users = {u.name: u for u in repo.users()}
+    confirmed = {u.name for u in users.values() if repo.key_confirmed(u)}
     for row in rows:
         current = existing.get(row.draft.id)
         if current is None:
@@ -798,7 +809,7 @@ def plan_import(
                 )
                 continue
             if row.record is not None and method is not None:
-                refused = _record_problems(row, users, importer, method)
+                refused = _record_problems(row, users, importer, method, confirmed)
                 if refused:
                     problems.extend(refused)
                     continue

@@ -18,8 +18,9 @@ import base64
 import binascii
 import hashlib
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import Any
 
 from cryptography.exceptions import InvalidSignature
 from cryptography.hazmat.primitives import serialization
@@ -144,3 +145,33 @@ def example_key(name: str) -> Ed25519PrivateKey:
 def sign(key: Ed25519PrivateKey, message: bytes) -> str:
     """base64 of the Ed25519 signature of `message`."""
     return b64(key.sign(message))
+
+
+KEY_FORMAT = "riseguard-key/1"
+REPLACE_FORMAT = "riseguard-key-replace/1"
+
+
+def key_statement(user: str, public_key: str, at: str) -> bytes:
+    """What a key signs to register itself (proof that the registrant holds it)."""
+    return f"{KEY_FORMAT}\n{user}\n{public_key}\n{at}".encode()
+
+
+def replacement_statement(user: str, old_key: str, new_key: str, at: str) -> bytes:
+    """What a user's old key signs to hand over to their new one."""
+    return f"{REPLACE_FORMAT}\n{user}\n{old_key}\n{new_key}\n{at}".encode()
+
+
+def key_event_problem(user: str, old_key: str | None, after: Mapping[str, Any]) -> str | None:
+    """Why a `user-key` event does not prove possession (or the hand-over), or None if it does.
+
+    The new key's `proof` signs (user, key, time); replacing a key that was not revoked also
+    needs the old key's `endorsement` of the new one.
+    """
+    public, at = str(after.get("public_key") or ""), str(after.get("at") or "")
+    if not verify(public, str(after.get("proof") or ""), key_statement(user, public, at)):
+        return f"{user}: the registered key did not sign its registration (no proof of possession)"
+    if old_key and old_key != public:
+        endorsement = str(after.get("endorsement") or "")
+        if not verify(old_key, endorsement, replacement_statement(user, old_key, public, at)):
+            return f"the key of {user} was replaced without the old key's signature"
+    return None

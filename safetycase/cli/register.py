@@ -13,7 +13,7 @@ import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
 import typer
 
@@ -37,6 +37,9 @@ from hazards.seed import EXAMPLE_NOTE
 from hazards.service import RegisterService, init_register, open_register
 from safetycase.cli.exits import errors, fail
 from safetycase.cli.tui import TuiDb, TuiUser
+
+if TYPE_CHECKING:
+    from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PrivateKey
 
 # The same --db/--user as the main job's, which start-up builds from the light `tui` module.
 DbOption = TuiDb
@@ -584,11 +587,18 @@ def baseline_diff(
 # --- keys ---------------------------------------------------------------------------------
 
 
+def _own_key(service: RegisterService) -> Ed25519PrivateKey:
+    """This user's private key from this computer (its passphrase from the file or a prompt)."""
+    from hazards.signing import load_key
+
+    return load_key(service.user, _passphrase)
+
+
 @keys_app.command("create")
 def keys_create(db: DbOption = None, user: UserOption = None) -> None:
-    """Create your key pair (private key encrypted in your config folder) and register the
-    public key (your first key; an admin replaces a lost one with `keys set`)."""
-    from hazards.signing import create_key
+    """Create your key pair (private key encrypted in your config folder) and register its
+    public key with a proof of possession, as who you are to the system."""
+    from hazards.signing import create_key, load_key
 
     with errors():
         service = _open(db, user)
@@ -602,32 +612,55 @@ def keys_create(db: DbOption = None, user: UserOption = None) -> None:
                 fail("the two passphrases differ: nothing was created", ExitCode.BAD_INPUT)
         path, public = create_key(service.user, passphrase)
         try:
-            service.set_key(service.user, public)
+            service.register_key(load_key(service.user, lambda _name: passphrase))
         except Exception:
             path.unlink(missing_ok=True)  # a key the register refused is of no use
             raise
     typer.echo(f"wrote {path}; public key {public} registered for {service.user}")
 
 
-@keys_app.command("set")
-def keys_set(
+@keys_app.command("confirm")
+def keys_confirm(db: DbOption = None, user: UserOption = None) -> None:
+    """Prove that you hold the key registered for you (one set before proofs existed)."""
+    with errors():
+        service = _open(db, user)
+        registered = service.register_key(_own_key(service))
+    typer.echo(f"public key {registered.public_key} confirmed for {service.user}")
+
+
+@keys_app.command("rotate")
+def keys_rotate(db: DbOption = None, user: UserOption = None) -> None:
+    """Replace your key: a new pair, registered with the old key's signature; the old private
+    key is kept beside it as NAME.pem.old."""
+    from hazards.signing import create_key, key_path, load_key
+
+    with errors():
+        service = _open(db, user)
+        old = _own_key(service)
+        path = key_path(service.user)
+        kept = path.with_suffix(".pem.old")
+        path.replace(kept)
+        passphrase = _passphrase(service.user)
+        try:
+            _path, public = create_key(service.user, passphrase)
+            service.register_key(load_key(service.user, lambda _name: passphrase), old)
+        except Exception:
+            path.unlink(missing_ok=True)
+            kept.replace(path)  # the register still holds the old key
+            raise
+    typer.echo(f"wrote {path}; public key {public} registered for {service.user}")
+
+
+@keys_app.command("revoke")
+def keys_revoke(
     name: Annotated[str, typer.Argument(metavar="NAME")],
-    public_key: Annotated[str, typer.Argument(metavar="PUBLIC_KEY", help="base64, 32 bytes")],
     db: DbOption = None,
     user: UserOption = None,
 ) -> None:
-    """Register a user's public key (admin: replaces a lost key; the change is logged)."""
-    import base64
-    import binascii
-
-    try:
-        if len(base64.b64decode(public_key, validate=True)) != 32:
-            raise ValueError
-    except (ValueError, binascii.Error):
-        fail(f"{public_key[:60]!r}: expected base64 of 32 bytes", ExitCode.BAD_INPUT)
+    """Revoke a user's key (admin, or your own): they sign again after `keys create`."""
     with errors():
-        _open(db, user).set_key(name, public_key)
-    typer.echo(f"public key {public_key} registered for {name}")
+        _open(db, user).revoke_key(name)
+    typer.echo(f"the key of {name} is revoked")
 
 
 @keys_app.command("show")

@@ -11,14 +11,16 @@ import uuid
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from unittest.mock import patch
 
 import pytest
+from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PrivateKey
 from sqlalchemy import Engine, create_engine, text
 from sqlalchemy.engine import make_url
 
 from hazards.roles import Role
-from hazards.service import RegisterService, init_register, open_register
-from hazards.signing import create_key
+from hazards.service import EXAMPLE_REVIEWER, RegisterService, init_register, open_register
+from hazards.signing import create_key, example_key, key_path, load_key, public_key_text
 
 PASSPHRASE = b"test passphrase"
 
@@ -90,12 +92,28 @@ def signing_keys(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.M
     return keys
 
 
-def give_key(service: RegisterService, admin: RegisterService | None = None) -> str:
-    """Create the service user's key pair and register its public key (by `admin`, or by the
-    user when they are an admin themselves); the public key."""
-    _path, public = create_key(service.user, PASSPHRASE)
-    (admin or service).set_key(service.user, public)
-    return public
+@contextmanager
+def logged_in_as(name: str) -> Iterator[None]:
+    """Act as if the operating system (or PostgreSQL) knew this process as `name`."""
+    with patch.object(RegisterService, "identity", lambda _self: name):
+        yield
+
+
+def register_own_key(service: RegisterService, key: Ed25519PrivateKey) -> str:
+    """Register `key` as the service user's own (logged in as them); the public key."""
+    with logged_in_as(service.user):
+        service.register_key(key)
+    return public_key_text(key)
+
+
+def give_key(service: RegisterService) -> str:
+    """The service user's key pair (created on this computer if missing), registered by the
+    user themself with its proof of possession; the public key."""
+    if service.user == EXAMPLE_REVIEWER:
+        return register_own_key(service, example_key(service.user))
+    if not key_path(service.user).exists():
+        create_key(service.user, PASSPHRASE)
+    return register_own_key(service, load_key(service.user, lambda _name: PASSPHRASE))
 
 
 OpenAs = Callable[[str], RegisterService]
@@ -131,7 +149,7 @@ def team(db_url: str) -> Iterator[dict[str, RegisterService]]:
     names = ("olga", "erik", "emma", "rita", "ravi")
     members = {name: RegisterService(creator.engine, creator.url, name) for name in names}
     for member in (creator, *members.values()):
-        give_key(member, creator)
+        give_key(member)
     yield {"admin": creator, **members}
     creator.close()
 

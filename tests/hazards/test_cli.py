@@ -10,8 +10,9 @@ import pytest
 from sqlalchemy import text
 from typer.testing import CliRunner, Result
 
+from hazards.service import open_register
 from safetycase.cli import app
-from tests.hazards.conftest import raw_engine
+from tests.hazards.conftest import give_key, raw_engine
 
 Run = Callable[..., Result]
 
@@ -162,9 +163,8 @@ def test_export_import_round_trip_through_files(run: Run, tmp_path: Path) -> Non
         assert run("init", "--empty", "--db", copy).exit_code == 0
         refused = run("hazards", "import", str(out), "--db", copy)
         assert refused.exit_code == 2 and "example-reviewer is not a user" in refused.stderr
-        key = run("keys", "show").stdout.split("example-reviewer")[1].split()[0]
         run("users", "add", "example-reviewer", "--role", "reviewer", "--db", copy)
-        assert run("keys", "set", "example-reviewer", key, "--db", copy).exit_code == 0
+        give_key(open_register(copy, "example-reviewer", create=False))  # the EXAMPLE key
         imported = run("hazards", "import", str(out), "--db", copy)
         assert "15 restored" in imported.stdout
         again = tmp_path / f"again.{fmt}"
@@ -193,7 +193,7 @@ def test_import_of_a_bad_file_lists_every_problem_and_exits_2(run: Run, tmp_path
 
 def test_audit_verify_exit_codes(run: Run, sqlite_url: str) -> None:
     ok = run("audit", "verify")
-    assert ok.exit_code == 0 and ok.stdout.strip() == "audit trail intact: 20 events"
+    assert ok.exit_code == 0 and ok.stdout.strip() == "audit trail intact: 21 events"
     engine = raw_engine(sqlite_url)
     with engine.begin() as conn:
         conn.execute(text("UPDATE hz_audit SET note = 'nothing to see' WHERE seq = 4"))

@@ -90,7 +90,7 @@ def test_upgrade_to_0004_numbers_controls_by_position_and_keeps_signatures(db_ur
     give_key(admin)
     admin.add_user("rita", Role.REVIEWER)
     rita = RegisterService(admin.engine, admin.url, "rita")
-    give_key(rita, admin)
+    give_key(rita)
     admin.add(
         HazardDraft.model_validate(
             {"id": "HZ-100", "title": "Crush", "category": "mechanical",

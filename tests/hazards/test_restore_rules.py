@@ -55,7 +55,7 @@ def test_forged_restores_are_refused_with_their_reasons_and_nothing_is_imported(
         ],
     }
     admin.add_user("rita", Role.REVIEWER)
-    give_key(open_register(url, "rita", create=False), admin)
+    give_key(open_register(url, "rita", create=False))
     path = tmp_path / "forged.json"
     path.write_text(json.dumps(document))
     with pytest.raises(InvalidSheet) as refused:
@@ -76,7 +76,7 @@ def test_a_signed_record_restores_into_a_register_that_knows_the_signer(tmp_path
     admin = init_register(source, "admin")
     admin.add_user("rita", Role.REVIEWER)
     rita = open_register(source, "rita", create=False)
-    public = give_key(rita, admin)
+    public = give_key(rita)
     rita.accept("HZ-005", 1, "low")
     exported = tmp_path / "export.json"
     exported.write_bytes(admin.export("json"))
@@ -84,11 +84,11 @@ def test_a_signed_record_restores_into_a_register_that_knows_the_signer(tmp_path
     copy.add_user("rita", Role.REVIEWER)
     with pytest.raises(InvalidSheet, match="3 problem"):
         copy.import_file(exported)  # rita has no key in the copy, example-reviewer is unknown
-    copy.set_key("rita", public)
+    assert give_key(open_register(target, "rita", create=False)) == public  # rita, in person
     example = admin.users()[1]
     assert example.name == "example-reviewer" and example.public_key
     copy.add_user(example.name, example.role)
-    copy.set_key(example.name, example.public_key)
+    give_key(open_register(target, example.name, create=False))
     result = copy.import_file(exported)
     assert len(result.restored) == 15
     assert copy.get("HZ-005").status.value == "accepted"

@@ -14,6 +14,7 @@ from openpyxl import Workbook
 from hazards.errors import InvalidSheet
 from hazards.roles import Role
 from hazards.service import RegisterService, init_register
+from tests.hazards.conftest import give_key
 
 Team = dict[str, RegisterService]
 Fmt = Literal["csv", "xlsx", "json"]
@@ -34,7 +35,7 @@ def know_the_signers(source: RegisterService, target: RegisterService) -> None:
         if target.user != user.name:
             target.add_user(user.name, user.role)
         if user.public_key:
-            target.set_key(user.name, user.public_key)
+            give_key(RegisterService(target.engine, target.url, user.name))
 
 
 @pytest.mark.parametrize("fmt", ["csv", "xlsx", "json"])

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from hazards.errors import PermissionDenied, RuleViolation
 from hazards.roles import Role
 from hazards.service import RegisterService, init_register, open_register
-from hazards.signing import SigningError, create_key, key_path
+from hazards.signing import SigningError, create_key, key_path, load_key
 from safetycase.cli import app
 from tests.hazards.conftest import PASSPHRASE, give_key
 
@@ -25,7 +25,7 @@ def _signed_register(tmp_path: Path) -> tuple[str, RegisterService]:
     admin = init_register(url, "admin")
     admin.add_user("rita", Role.REVIEWER)
     rita = open_register(url, "rita", create=False)
-    give_key(rita, admin)
+    give_key(rita)
     rita.review("HZ-001", 1, "reviewed", "checked against §4.7")
     rita.accept("HZ-005", 1, "low residual")
     return url, rita
@@ -69,15 +69,13 @@ def test_acting_as_someone_else_needs_their_key(tmp_path: Path) -> None:
     alice2 = open_register(url, "alice2", create=False)
     with pytest.raises(SigningError, match="alice2 has no public key in this register"):
         alice2.accept("HZ-005", 2)
-    # the admin registers a key for alice2: possible only as the admin, and logged
-    _path, public = create_key("alice2", PASSPHRASE)
-    admin.add_user("erik", Role.ENGINEER)
-    with pytest.raises(PermissionDenied, match="erik may not set the key of alice2"):
-        open_register(url, "erik", create=False).set_key("alice2", public)
-    with pytest.raises(PermissionDenied, match="as who they are to the system"):
-        alice2.set_key("alice2", public)  # a --user claim registers no key
-    admin.set_key("alice2", public)  # an admin may: an event in the chain, for all to see
-    assert [e.actor for e in admin.events() if e.action == "user-key"][-1] == "admin"
+    # a key for alice2 is registered only by alice2 as who she is to the system: the admin
+    # claiming to be alice2 (--user) is refused, and no command sets another user's key
+    create_key("alice2", PASSPHRASE)
+    key = load_key("alice2", lambda _name: PASSPHRASE)
+    with pytest.raises(PermissionDenied, match="registers only their own key"):
+        alice2.register_key(key)  # this process is not logged in as alice2
+    assert not hasattr(admin, "set_key")
     with pytest.raises(RuleViolation, match="changed this hazard"):
         admin.accept("HZ-005", 2)
 
@@ -143,6 +141,6 @@ def test_on_a_server_the_identity_defaults_to_the_session_user(
     engine.dispose()
     service = init_register(pg_url, empty=True)
     assert service.user == session_user == service.identity()
-    _path, public = create_key(service.user, PASSPHRASE)
-    service.set_key(service.user, public)  # their own first key, as who they are
+    create_key(service.user, PASSPHRASE)
+    service.register_key(load_key(service.user, lambda _name: PASSPHRASE))  # as who they are
     service.close()

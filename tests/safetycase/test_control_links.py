@@ -76,7 +76,7 @@ def test_a_changed_control_makes_its_evidence_and_signatures_suspect(
     register = service.register
     register.add_user("rita", Role.REVIEWER)
     rita = RegisterService(register.engine, register.url, "rita")
-    give_key(rita, register)
+    give_key(rita)
     record = service.add_document("cover inspection", controls=["HZ-100/C-0002"])
     rita.review("HZ-100", 1)
     assert _suspect(service) == []
@@ -115,7 +115,7 @@ def test_an_added_control_leaves_earlier_signatures_alone(service: EvidenceServi
     register = service.register
     register.add_user("rita", Role.REVIEWER)
     rita = RegisterService(register.engine, register.url, "rita")
-    give_key(rita, register)
+    give_key(rita)
     rita.review("HZ-100", 1)
     register.add_control(
         "HZ-100", 1, Control.model_validate({"step": "information", "description": "manual"})

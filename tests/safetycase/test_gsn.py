@@ -125,7 +125,7 @@ def test_gaps_appear_and_disappear(service: EvidenceService) -> None:
     # signed acceptance by a reviewer who did not author the change
     register.add_user("rita", Role.REVIEWER)
     rita = open_register(service.url, "rita")
-    give_key(rita, register)
+    give_key(rita)
     rita.accept("HZ-100", hazard.revision, "ALARP accepted")
     assert _kinds(service, "HZ-100") == set()
     assert compute_safety_case(service).node("G-HZ-100").support is Support.SUPPORTED

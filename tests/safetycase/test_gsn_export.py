@@ -134,7 +134,7 @@ def test_a_register_with_awkward_cases_passes_the_gsn2x_rules(service: EvidenceS
     )
     register.add_user("rita", Role.REVIEWER)
     rita = open_register(service.url, "rita")
-    give_key(rita, register)
+    give_key(rita)
     hz = register.get("HZ-101")
     rita.accept("HZ-101", hz.revision, "negligible: accepted")
     text = to_yaml(compute_safety_case(service))

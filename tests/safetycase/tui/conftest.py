@@ -68,5 +68,5 @@ def reviewer(admin: RegisterService, db_url: str) -> Iterator[RegisterService]:
     """The same register as `bob`, a reviewer."""
     admin.add_user("bob", Role.REVIEWER)
     bob = open_register(db_url, "bob")
-    give_key(bob, admin)
+    give_key(bob)
     yield bob
