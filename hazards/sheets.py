@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import json
 import re
 import zipfile
@@ -463,17 +464,27 @@ class _RowCheck:
                 self.bad(column, f"{want} (computed from the scores) or blank", bad_value)
 
     def _controls(self) -> list[Control] | None:
-        """The controls (a JSON list), or None when they are bad (reported)."""
+        """The controls (a JSON list) in ISO 12100 order, or None when bad (reported)."""
         try:
-            return [Control.model_validate(c) for c in _json_list(self.cells.get("controls"))]
+            controls = [Control.model_validate(c) for c in _json_list(self.cells.get("controls"))]
         except (ValueError, ValidationError, TypeError):
             self.bad(
                 "controls",
-                'a JSON list of {"step": design|safeguard|information, "description", '
-                '"safety_function": "SF-…" or null, "verification"}',
+                'a JSON list of {"id": "HZ-001/C-0001" or "" for a new one, "step": '
+                'design|safeguard|information, "description", "safety_function": "SF-…" or '
+                'null, "verification"}',
                 self.cells.get("controls"),
             )
             return None
+        for number, (first, then) in enumerate(itertools.pairwise(controls), 2):
+            if then.step.order < first.step.order:
+                self.problems.append(
+                    f"{self.where('controls')}: expected the controls in ISO 12100 order "
+                    f"(design, then safeguard, then information), but control {number} "
+                    f"({then.step.value}) follows one of step {first.step.value}"
+                )
+                return None
+        return controls
 
     def _draft(self, data: dict[str, Any]) -> HazardDraft | None:
         """The draft the fields make, or None with every field the model refuses reported."""
@@ -824,6 +835,11 @@ def plan_import(
             problems.append(
                 f"{row.label}: {row.draft.id} is at revision {current.revision}, the file was "
                 f"edited from revision {row.revision}: export again and re-apply your change"
+            )
+        elif current.controls and row.draft.controls and not any(c.id for c in row.draft.controls):
+            problems.append(
+                f"{row.label}: {row.draft.id}: its controls carry no ids (a sheet from before "
+                f"stable control ids): export again and re-apply your change"
             )
         else:
             plan.append(PlanItem(draft=row.draft, current=current, record=None))

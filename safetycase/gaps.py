@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 from pydantic import BaseModel, ConfigDict
 
 from device.software_identity import identity_diff
-from hazards.hazard import Control, Hazard, assess, control_number
+from hazards.hazard import Control, ControlStep, Hazard, assess, control_number
 from hazards.method import RiskMethod
 from safetycase.evidence import (
     Evidence,
@@ -51,6 +51,7 @@ class GapKind(StrEnum):
     MATRIX_CONTRADICTED = "matrix-contradicted"
     SUSPECT_EVIDENCE = "suspect-evidence"
     SUSPECT_SIGNATURE = "suspect-signature"
+    INFORMATION_ONLY = "information-only"
 
 
 class Gap(BaseModel):
@@ -144,6 +145,18 @@ def _hazard_gaps(
                 f"{hazard.id} has no risk control measure (R={final.risk})",
             )
         )
+    if hazard.controls and not hazard.rationale.strip():
+        if all(c.step is ControlStep.INFORMATION for c in hazard.controls):
+            rows.append(
+                _gap(
+                    GapKind.INFORMATION_ONLY,
+                    hazard.id,
+                    hazard.id,
+                    f"{hazard.id}: its only controls are information for use; ISO 12100 puts "
+                    f"inherent design and safeguarding first: say in the rationale why they "
+                    f"are not practicable",
+                )
+            )
     for index, control in enumerate(hazard.controls, start=1):
         records = evidence_for_control(hazard, index, control, evidence)
         used.update(r.id for r in records)

@@ -282,3 +282,40 @@ def test_unreadable_files_get_one_line(
         team["erik"].import_file(path)
     assert len(info.value.problems) == 1 and problem in info.value.problems[0]
     assert info.value.problems[0].startswith(str(path))
+
+
+def test_controls_out_of_iso_12100_order_are_refused_naming_the_row(
+    team: Team, tmp_path: Path
+) -> None:
+    controls = json.dumps(
+        [{"step": "information", "description": "label"},
+         {"step": "design", "description": "rounded edges"}]
+    )  # fmt: skip
+    rows = [row("HZ-101", controls="[]"), row("HZ-102", controls=controls)]
+    path = write_csv(tmp_path / "order.csv", rows)
+    with pytest.raises(InvalidSheet) as info:
+        team["erik"].import_file(path)
+    assert info.value.problems == [
+        f"{path}: row 3, column controls: expected the controls in ISO 12100 order (design, "
+        f"then safeguard, then information), but control 2 (design) follows one of step "
+        f"information"
+    ]
+    assert team["erik"].list_hazards()[-1].id == "HZ-015"  # nothing imported
+
+
+def test_a_sheet_without_control_ids_cannot_edit_numbered_controls(
+    team: Team, tmp_path: Path
+) -> None:
+    erik = team["erik"]
+    rows = list(csv.DictReader(io.StringIO(erik.export("csv").decode())))
+    old = json.loads(rows[0]["controls"])
+    for control in old:
+        del control["id"]  # as exported before stable control ids
+    rows[0]["controls"] = json.dumps(old)
+    path = write_csv(tmp_path / "old.csv", rows[:1])
+    with pytest.raises(InvalidSheet) as info:
+        erik.import_file(path)
+    assert info.value.problems == [
+        f"{path}: row 2, column id: HZ-001: its controls carry no ids (a sheet from before "
+        f"stable control ids): export again and re-apply your change"
+    ]

@@ -121,3 +121,21 @@ def test_an_added_control_leaves_earlier_signatures_alone(service: EvidenceServi
         "HZ-100", 1, Control.model_validate({"step": "information", "description": "manual"})
     )
     assert _suspect(service) == []
+
+
+def test_information_for_use_alone_needs_a_rationale(service: EvidenceService) -> None:
+    register = service.register
+    register.add(
+        HazardDraft.model_validate(
+            {"id": "HZ-100", "title": "Hot surface", "category": "thermal",
+             "initial": {"scores": {"S": 1, "F": 2, "Ps": 1, "A": 1}},
+             "controls": [{"step": "information", "description": "warning label"}]}
+        )
+    )  # fmt: skip
+
+    def kinds() -> list[GapKind]:
+        return [g.kind for g in compute_gaps(service) if g.item == "HZ-100"]
+
+    assert GapKind.INFORMATION_ONLY in kinds()
+    register.edit("HZ-100", 1, {"rationale": "a guard would block the caregiver's grip"})
+    assert GapKind.INFORMATION_ONLY not in kinds()
