@@ -162,7 +162,9 @@ class Estimate(BaseModel):
         return method.score(self.scores, what)
 
 
-OPTIONAL_FIELDS: tuple[str, ...] = ()
+ISO_12100_FIELDS = ("task", "hazard_zone", "hazardous_event", "data_sources", "uncertainty")
+"""The hazard identification fields of ISO 12100 §5.4–5.5 beyond situation and harm."""
+OPTIONAL_FIELDS: tuple[str, ...] = ISO_12100_FIELDS
 """Content fields added after the first release: left out of the stored JSON while empty."""
 
 SIGNATURE_FORMAT = "riseguard-signature/1"
@@ -204,6 +206,11 @@ class HazardDraft(BaseModel):
     harm: PlainText = ""
     persons: tuple[Person, ...] = (Person.USER,)
     phase: LifecyclePhase = LifecyclePhase.USE
+    task: PlainText = ""  # what the person is doing (ISO 12100 §5.4, task identification)
+    hazard_zone: PlainText = ""  # where on or around the machine (ISO 12100 3.11)
+    hazardous_event: PlainText = ""  # the event that can cause harm (ISO 12100 3.9)
+    data_sources: PlainText = ""  # what the estimate rests on (ISO 12100 §5.5.3 / 5.6)
+    uncertainty: PlainText = ""  # how sure those data are
     initial: Estimate
     controls: tuple[Control, ...] = ()
     residual: Estimate | None = None

@@ -19,6 +19,7 @@ from typing import Any
 
 from hazards.audit import Row
 from hazards.hazard import STORED, Hazard
+from hazards.machine import LIMITS_ENTITY
 from hazards.method import RiskMethod
 from hazards.repository import Repository, row_values
 from hazards.signing import key_event_problem
@@ -48,6 +49,7 @@ class Replayed:
     last: dict[str, int] = field(default_factory=dict)  # entity -> seq of its newest event
     baselines: dict[str, str] = field(default_factory=dict)  # name -> content hash
     key_problems: list[str] = field(default_factory=list)  # key events without their proofs
+    limits: dict[str, Any] | None = None  # the machine's limits (ISO 12100 §5.3)
 
     def apply(self, row: Row) -> None:
         """Replay one event (rows in chain order; refusals and reads change nothing)."""
@@ -60,6 +62,8 @@ class Replayed:
             self._user(entity[5:], action, actor, seq, after)
         elif entity.startswith("baseline:") and isinstance(after, dict):
             self.baselines[entity[9:]] = str(after.get("content_hash"))
+        elif entity == LIMITS_ENTITY:
+            self.limits = after if isinstance(after, dict) else None
         elif entity.startswith("evidence:"):
             self.evidence[entity[9:]] = after.get("state") if isinstance(after, dict) else None
         elif action == "init" and isinstance(after, dict):
@@ -171,6 +175,7 @@ def first_disagreement(repo: Repository, replayed: Replayed, method: RiskMethod)
     return (
         (replayed.key_problems[0] if replayed.key_problems else None)
         or _method_problem(repo, replayed)
+        or _limits_problem(repo, replayed)
         or _user_problem(repo, replayed)
         or _hazard_problem(repo, replayed, method)
         or _baseline_problem(repo, replayed)
@@ -215,6 +220,17 @@ def _method_problem(repo: Repository, replayed: Replayed) -> str | None:
         return (
             f"hz_meta method {replayed.method}: its scales or bands differ from those chosen "
             f"at init: the table was changed outside the register"
+        )
+    return None
+
+
+def _limits_problem(repo: Repository, replayed: Replayed) -> str | None:
+    text = repo.meta("limits")
+    stored = json.loads(text) if text else None
+    if stored != replayed.limits:
+        return (
+            f"hz_meta limits: the machine's limits differ from those of the audit trail; "
+            f"{_outside(LIMITS_ENTITY, replayed)}"
         )
     return None
 

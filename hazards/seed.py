@@ -12,6 +12,7 @@ import math
 from typing import Any
 
 from hazards.hazard import Control, ControlStep, Estimate, HazardCategory, HazardDraft
+from hazards.machine import MachineLimits
 from hazards.method import RiskMethod
 
 EXAMPLE_NOTE = "EXAMPLE register seeded on first run: to be reviewed, not an assessment"
@@ -372,6 +373,41 @@ _ITEMS: list[dict[str, Any]] = [
 ]
 
 
+# ISO 12100 §5.4–5.5 items per hazard: task, hazard zone, hazardous event (EXAMPLE readings
+# of the paper, to be reviewed like the rest).
+_ISO: dict[str, tuple[str, str, str]] = {
+    "HZ-001": ("rising from the seat", "seat and main actuators", "one side lags: the seat tilts"),
+    "HZ-002": ("standing, supported", "seat under the user", "supply lost: the seat sinks"),
+    "HZ-003": ("rising or sitting", "four-bar linkage", "the linkage reaches a singular posture"),
+    "HZ-004": ("standing at full extension", "sub-actuator, seat front", "the seat drops forward"),
+    "HZ-005": ("any motion; cleaning", "links, seat-frame gaps", "a hand or finger is caught"),
+    "HZ-006": ("long sessions", "control-unit housing", "the housing gets hot"),
+    "HZ-007": ("plugging in; maintenance", "mains inlet, power supply", "a live part is touched"),
+    "HZ-008": ("standing without a harness", "around the seat", "the user loses balance"),
+    "HZ-009": ("first use by a new user", "seat, ankle and knee pads", "the body does not fit"),
+    "HZ-010": ("sitting down, being helped", "whole mechanism", "motion starts unexpectedly"),
+    "HZ-011": ("repeated daily use", "fixings of frame and links", "a fixing loosens"),
+    "HZ-012": ("any motion", "control computer and bus", "the seat keeps moving"),
+    "HZ-013": ("rising or sitting", "actuator end stops", "an actuator runs past its stroke"),
+    "HZ-014": ("rising or sitting", "stepper drives", "the seat leaves its path"),
+    "HZ-015": ("getting seated, setting up", "ankle and knee joints", "joints are misaligned"),
+}
+EXAMPLE_SOURCES = "EXAMPLE: the paper (§4–6) and the prototype's bench tests"
+EXAMPLE_UNCERTAINTY = "EXAMPLE: one prototype, healthy subjects; frequencies are estimates"
+
+EXAMPLE_LIMITS = MachineLimits(
+    intended_use="EXAMPLE: helps one seated adult stand up and sit down at home or in care, "
+    "with a caregiver present (§1–2)",
+    foreseeable_misuse="EXAMPLE: used as a lift or a walker, by two people at once, by a user "
+    "outside 140–190 cm or over 80 kg, without the caregiver, with a child climbing on it",
+    use="EXAMPLE: users 140–190 cm, up to 80 kg, able to hold the handles; a caregiver sets "
+    "the robot up; modes: assist, slow return, maintenance",
+    space="EXAMPLE: a level floor with 1 m free in front and 0.5 m at the sides; the seat "
+    "travels about 0.5 m up and forward",
+    time="EXAMPLE: 150 cycles verified (§6.2); fixings inspected monthly; design life to be set",
+)
+
+
 def _scores(method: RiskMethod, sheet: tuple[int, int, int, int]) -> Estimate:
     """Sheet scores (S, F, Ps, A); for another method an illustrative mapping by column name."""
     s, f, ps, a = sheet
@@ -392,5 +428,13 @@ def example_hazards(method: RiskMethod) -> list[HazardDraft]:
         data = dict(item)
         data["initial"] = _scores(method, item["initial"])
         data["residual"] = _scores(method, item["residual"])
+        task, zone, event = _ISO[item["id"]]
+        data.update(
+            task=f"EXAMPLE: {task}",
+            hazard_zone=f"EXAMPLE: {zone}",
+            hazardous_event=f"EXAMPLE: {event}",
+            data_sources=EXAMPLE_SOURCES,
+            uncertainty=EXAMPLE_UNCERTAINTY,
+        )
         drafts.append(HazardDraft.model_validate(data))
     return drafts

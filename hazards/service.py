@@ -50,6 +50,7 @@ from hazards.hazard import (
     assess,
 )
 from hazards.limits import check_user_name
+from hazards.machine import LIMIT_FIELDS, LIMITS_ENTITY, MachineLimits
 from hazards.method import RiskMethod, default_method, method_from_data
 from hazards.persistence import (
     BaselineRow,
@@ -65,7 +66,7 @@ from hazards.replay import Replayed, first_disagreement, state_digest
 from hazards.repository import HazardFilter, Repository, canonical
 from hazards.roles import Action, Role, User, allowed
 from hazards.rules import check_acceptable, check_comment, check_signer, status_of
-from hazards.seed import example_hazards
+from hazards.seed import EXAMPLE_LIMITS, example_hazards
 from hazards.signing import (
     Passphrase,
     SigningError,
@@ -179,6 +180,16 @@ def _signed(
         {"status": hazard.status.value, "signature": signature.model_dump(mode="json")},
     )
     return hazard
+
+
+def _store_limits(
+    repo: Repository, now: str, actor: str, old: MachineLimits | None, new: MachineLimits
+) -> None:
+    """Store the machine's limits and log the change."""
+    data = new.model_dump(mode="json")
+    repo.set_meta("limits", json.dumps(data, sort_keys=True, ensure_ascii=False))
+    before = old.model_dump(mode="json") if old is not None else None
+    repo.append(now, actor, "limits", LIMITS_ENTITY, None, before, data)
 
 
 def _keep_an_admin(repo: Repository, name: str, what: str) -> None:
@@ -460,6 +471,35 @@ class RegisterService:
             return old
 
         return self._checked(Action.MANAGE_USERS, f"user:{name}", work)
+
+    # --- the machine's limits (ISO 12100 §5.3) -------------------------------------------
+
+    def machine_limits(self) -> MachineLimits:
+        """The register's limits of the machine, intended use and foreseeable misuse."""
+        with self._reader() as repo:
+            text = repo.meta("limits")
+        return MachineLimits.model_validate_json(text) if text else MachineLimits()
+
+    def set_machine_limits(self, changes: Mapping[str, str]) -> MachineLimits:
+        """Change some of the limits (engineer or admin); an event in the chain."""
+        unknown = sorted(set(changes) - set(LIMIT_FIELDS))
+        if unknown:
+            raise BadInput(f"limits: unknown item(s) {', '.join(unknown)}")
+
+        def work(repo: Repository) -> MachineLimits:
+            text = repo.meta("limits")
+            old = MachineLimits.model_validate_json(text) if text else MachineLimits()
+            try:
+                new = MachineLimits.model_validate({**old.model_dump(), **changes})
+            except ValidationError as exc:
+                first = exc.errors()[0]
+                where = ".".join(str(p) for p in first["loc"])
+                raise RuleViolation(f"limits: {where}: {first['msg']}") from None
+            if new != old:
+                _store_limits(repo, utc_now(), self.user, old if text else None, new)
+            return new
+
+        return self._checked(Action.EDIT, LIMITS_ENTITY, work)
 
     # --- reads -------------------------------------------------------------------------
 
@@ -930,6 +970,7 @@ def _create(engine: Engine, user: str, empty: bool, method: RiskMethod | None) -
                     note="example register: to be reviewed, not an assessment",
                 )
             _example_signatures(repo, chosen, now)
+            _store_limits(repo, now, SEED_AUTHOR, None, EXAMPLE_LIMITS)
     return True
 
 

@@ -25,6 +25,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 from hazards.errors import InvalidSheet, RuleViolation
 from hazards.hazard import (
     HAZARD_ID_PATTERN,
+    ISO_12100_FIELDS,
     Control,
     Hazard,
     HazardCategory,
@@ -60,6 +61,7 @@ def columns(method: RiskMethod) -> list[str]:
         "harm",
         "persons",
         "phase",
+        *ISO_12100_FIELDS,
         *scales,
         "initial_risk",
         "initial_band",
@@ -98,6 +100,7 @@ def _flat(hazard: Hazard, method: RiskMethod) -> dict[str, Any]:
         "harm": hazard.harm,
         "persons": "; ".join(p.value for p in hazard.persons),
         "phase": hazard.phase.value,
+        **{name: getattr(hazard, name) for name in ISO_12100_FIELDS},
     }
     for scale in method.scales:
         cells[scale.column] = hazard.initial.scores[scale.key]
@@ -140,6 +143,7 @@ def _entry(hazard: Hazard, method: RiskMethod) -> dict[str, Any]:
         "harm": hazard.harm,
         "persons": [p.value for p in hazard.persons],
         "phase": hazard.phase.value,
+        **{name: getattr(hazard, name) for name in ISO_12100_FIELDS},
         "initial": estimate(
             hazard.initial.scores, assessment.initial.risk, assessment.initial.band
         ),
@@ -389,6 +393,7 @@ class _RowCheck:
             "situation": _text(self.cells.get("situation")),
             "harm": _text(self.cells.get("harm")),
             "rationale": _text(self.cells.get("rationale")),
+            **{name: _text(self.cells.get(name)) for name in ISO_12100_FIELDS},
         }
         if data["id"] and not re.fullmatch(HAZARD_ID_PATTERN, data["id"]):
             self.bad("id", "an id like HZ-001 (capitals, a dash, three or more digits)", data["id"])
@@ -669,7 +674,7 @@ def _header_problems(name: str, header: list[str], method: RiskMethod) -> list[s
 
 
 _JSON_FIELDS = frozenset(
-    {"id", "title", "hazard", "situation", "harm", "persons", "phase"}
+    {"id", "title", "hazard", "situation", "harm", "persons", "phase", *ISO_12100_FIELDS}
     | {"initial", "controls", "residual", "rationale", *RECORD_COLUMNS}
 )
 

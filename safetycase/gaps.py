@@ -145,18 +145,18 @@ def _hazard_gaps(
                 f"{hazard.id} has no risk control measure (R={final.risk})",
             )
         )
-    if hazard.controls and not hazard.rationale.strip():
-        if all(c.step is ControlStep.INFORMATION for c in hazard.controls):
-            rows.append(
-                _gap(
-                    GapKind.INFORMATION_ONLY,
-                    hazard.id,
-                    hazard.id,
-                    f"{hazard.id}: its only controls are information for use; ISO 12100 puts "
-                    f"inherent design and safeguarding first: say in the rationale why they "
-                    f"are not practicable",
-                )
+    information_only = all(c.step is ControlStep.INFORMATION for c in hazard.controls)
+    if hazard.controls and information_only and not hazard.rationale.strip():
+        rows.append(
+            _gap(
+                GapKind.INFORMATION_ONLY,
+                hazard.id,
+                hazard.id,
+                f"{hazard.id}: its only controls are information for use; ISO 12100 puts "
+                f"inherent design and safeguarding first: say in the rationale why they "
+                f"are not practicable",
             )
+        )
     for index, control in enumerate(hazard.controls, start=1):
         records = evidence_for_control(hazard, index, control, evidence)
         used.update(r.id for r in records)

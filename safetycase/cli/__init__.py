@@ -32,6 +32,7 @@ COMMAND_MODULES: dict[str, str] = {
     "audit": "safetycase.cli.register",
     "keys": "safetycase.cli.register",
     "baseline": "safetycase.cli.register",
+    "register": "safetycase.cli.register",
     "evidence": "safetycase.cli.evidence",
     "case": "safetycase.cli.case",
     "export": "safetycase.cli.export",

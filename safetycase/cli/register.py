@@ -53,12 +53,25 @@ users_app = typer.Typer(help="Users of the register and their roles.")
 audit_app = typer.Typer(help="The hash-chained audit trail.")
 baseline_app = typer.Typer(help="Baselines: the register frozen under a name, and diffs.")
 keys_app = typer.Typer(help="Your Ed25519 signing key: reviews and acceptances are signed.")
+register_app = typer.Typer(help="The register as a whole: the limits of the machine.")
+limits_app = typer.Typer(help="Limits of the machine, intended use, foreseeable misuse.")
+register_app.add_typer(limits_app, name="limits")
 
 
 # Choices named in the help text, which wraps at words (the type column broke them mid-word).
 CATEGORY_HELP = "category, one of: " + ", ".join(c.value for c in HazardCategory)
 PHASE_HELP = "life-cycle phase, one of: " + ", ".join(p.value for p in LifecyclePhase)
 STEP_HELP = "ISO 12100 step, one of: " + ", ".join(c.value for c in ControlStep)
+TASK_HELP = "the task the person is doing (ISO 12100 §5.4)"
+ZONE_HELP = "the hazard zone: where on or around the machine"
+EVENT_HELP = "the hazardous event that can cause the harm"
+SOURCES_HELP = "the data the estimate rests on (tests, field data, literature)"
+UNCERTAINTY_HELP = "how uncertain those data are"
+TaskOption = Annotated[str, typer.Option(help=TASK_HELP)]
+ZoneOption = Annotated[str, typer.Option(help=ZONE_HELP)]
+EventOption = Annotated[str, typer.Option(help=EVENT_HELP)]
+SourcesOption = Annotated[str, typer.Option(help=SOURCES_HELP)]
+UncertaintyOption = Annotated[str, typer.Option(help=UNCERTAINTY_HELP)]
 
 
 def register(app: typer.Typer) -> None:
@@ -69,6 +82,7 @@ def register(app: typer.Typer) -> None:
     app.add_typer(audit_app, name="audit")
     app.add_typer(keys_app, name="keys")
     app.add_typer(baseline_app, name="baseline")
+    app.add_typer(register_app, name="register")
 
 
 def _open(db: str | None, user: str | None) -> RegisterService:
@@ -142,14 +156,25 @@ def _show_text(hazard: Hazard, method: RiskMethod) -> str:
         f"  harm        {hazard.harm}",
         f"  persons     {', '.join(p.value for p in hazard.persons)}",
         f"  phase       {hazard.phase.value}",
+        *(
+            f"  {label:<11} {value}"
+            for label, value in (
+                ("task", hazard.task),
+                ("zone", hazard.hazard_zone),
+                ("event", hazard.hazardous_event),
+                ("data", hazard.data_sources),
+                ("uncertainty", hazard.uncertainty),
+            )
+            if value
+        ),
         f"  initial     {initial}",
         "  controls",
     ]
     if not hazard.controls:
         lines.append("    (none)")
-    for n, c in enumerate(hazard.controls, start=1):
+    for c in hazard.controls:
         sf = f" [{c.safety_function}]" if c.safety_function else ""
-        lines.append(f"    {n}. {c.step.value}{sf}: {c.description}")
+        lines.append(f"    {c.id}  {c.step.value}{sf}: {c.description}")
         if c.verification:
             lines.append(f"       evidence: {c.verification}")
     if hazard.residual is not None and a.residual is not None:
@@ -304,6 +329,11 @@ def add(
     ] = LifecyclePhase.USE,
     residual: Annotated[str | None, typer.Option(help="residual scores, same form")] = None,
     rationale: Annotated[str, typer.Option(help="ALARP rationale")] = "",
+    task: TaskOption = "",
+    zone: ZoneOption = "",
+    event: EventOption = "",
+    data_sources: SourcesOption = "",
+    uncertainty: UncertaintyOption = "",
 ) -> None:
     """Add a hazard (revision 1, open for review)."""
     with errors():
@@ -320,6 +350,11 @@ def add(
             "initial": {"scores": _scores(method, score, "--score")},
             "residual": {"scores": _scores(method, residual, "--residual")} if residual else None,
             "rationale": rationale,
+            "task": task,
+            "hazard_zone": zone,
+            "hazardous_event": event,
+            "data_sources": data_sources,
+            "uncertainty": uncertainty,
         }
         try:
             draft = HazardDraft.model_validate(data)
@@ -356,6 +391,11 @@ def edit(
     persons: Annotated[str | None, typer.Option(help="comma-separated")] = None,
     phase: Annotated[LifecyclePhase | None, typer.Option(metavar="PHASE", help=PHASE_HELP)] = None,
     rationale: Annotated[str | None, typer.Option()] = None,
+    task: Annotated[str | None, typer.Option(help=TASK_HELP)] = None,
+    zone: Annotated[str | None, typer.Option(help=ZONE_HELP)] = None,
+    event: Annotated[str | None, typer.Option(help=EVENT_HELP)] = None,
+    data_sources: Annotated[str | None, typer.Option(help=SOURCES_HELP)] = None,
+    uncertainty: Annotated[str | None, typer.Option(help=UNCERTAINTY_HELP)] = None,
 ) -> None:
     """Change text fields of a hazard; refused if someone changed it since revision --rev."""
     changes = {
@@ -368,6 +408,11 @@ def edit(
             "persons": _persons(persons),
             "phase": phase,
             "rationale": rationale,
+            "task": task,
+            "hazard_zone": zone,
+            "hazardous_event": event,
+            "data_sources": data_sources,
+            "uncertainty": uncertainty,
         }.items()
         if v is not None
     }
@@ -582,6 +627,60 @@ def baseline_diff(
     for line in lines:
         typer.echo(printable(line))
     typer.echo(f"{len(lines)} hazard(s) differ from {first} to {second or 'the working register'}")
+
+
+# --- the machine's limits ------------------------------------------------------------------
+
+
+@limits_app.command("show")
+def limits_show(
+    db: DbOption = None,
+    user: UserOption = None,
+    fmt: Annotated[Literal["text", "json"], typer.Option("--format")] = "text",
+) -> None:
+    """The limits of the machine (ISO 12100 §5.3): intended use, misuse, use, space, time."""
+    from hazards.machine import LIMIT_FIELDS, LIMIT_LABELS
+
+    with errors():
+        limits = _open(db, user).machine_limits()
+    if fmt == "json":
+        typer.echo(json.dumps(limits.model_dump(mode="json"), indent=2, ensure_ascii=False))
+        return
+    for name in LIMIT_FIELDS:
+        typer.echo(printable(f"{LIMIT_LABELS[name]}: {getattr(limits, name) or '(not written)'}"))
+
+
+@limits_app.command("edit")
+def limits_edit(
+    db: DbOption = None,
+    user: UserOption = None,
+    intended_use: Annotated[str | None, typer.Option(help="what the machine is for")] = None,
+    misuse: Annotated[str | None, typer.Option(help="reasonably foreseeable misuse")] = None,
+    use: Annotated[str | None, typer.Option(help="users, abilities, modes")] = None,
+    space: Annotated[str | None, typer.Option(help="range of movement, room needed")] = None,
+    time: Annotated[str | None, typer.Option(help="life limit, service intervals")] = None,
+) -> None:
+    """Change some of the machine's limits (engineer or admin; logged in the audit trail)."""
+    changes = {
+        k: v
+        for k, v in {
+            "intended_use": intended_use,
+            "foreseeable_misuse": misuse,
+            "use": use,
+            "space": space,
+            "time": time,
+        }.items()
+        if v is not None
+    }
+    if not changes:
+        fail(
+            "nothing to change: give --intended-use, --misuse, --use, --space or --time",
+            ExitCode.BAD_INPUT,
+        )
+    with errors():
+        limits = _open(db, user).set_machine_limits(changes)
+    missing = limits.missing()
+    typer.echo("limits saved" + (f"; still blank: {', '.join(missing)}" if missing else ""))
 
 
 # --- keys ---------------------------------------------------------------------------------

@@ -47,15 +47,15 @@ def test_a_rewritten_chain_verifies_alone_but_not_against_its_head(tmp_path: Pat
     db = f"sqlite:///{tmp_path / 'r.db'}"
     init_register(db, "admin").close()
     head = _cli(db, "audit", "head")
-    assert head.exit_code == 0 and re.fullmatch(r"21:[0-9a-f]{64}\n", head.stdout)
+    assert head.exit_code == 0 and re.fullmatch(r"22:[0-9a-f]{64}\n", head.stdout)
     anchor = head.stdout.strip()
     ok = _cli(db, "audit", "verify", "--head", anchor)
-    assert ok.exit_code == 0 and ok.stdout.strip().endswith("head #21 is on the chain")
+    assert ok.exit_code == 0 and ok.stdout.strip().endswith("head #22 is on the chain")
     _rewrite_chain(db, 5, "rewritten")
     assert _cli(db, "audit", "verify").exit_code == 0  # the chain alone cannot tell
     caught = _cli(db, "audit", "verify", "--head", anchor)
     assert caught.exit_code == 3
-    assert "is not on this chain: record #21 has hash" in caught.stderr
+    assert "is not on this chain: record #22 has hash" in caught.stderr
     assert "the chain was rewritten" in caught.stderr
     bad = _cli(db, "audit", "verify", "--head", "17:xyz")
     assert bad.exit_code == 2 and "expected SEQ:HASH" in bad.stderr
@@ -76,7 +76,7 @@ def test_a_rolled_back_register_is_caught_by_a_later_head(tmp_path: Path) -> Non
         Path(f"{path}{suffix}").unlink(missing_ok=True)
     caught = _cli(db, "audit", "verify", "--head", later)
     assert caught.exit_code == 3
-    assert "is not on this chain: it ends at record #21 (rolled back" in caught.stderr
+    assert "is not on this chain: it ends at record #22 (rolled back" in caught.stderr
 
 
 def test_the_pack_carries_its_head_and_a_register_is_checked_against_it(tmp_path: Path) -> None:

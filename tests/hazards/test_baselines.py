@@ -78,5 +78,5 @@ def test_the_cli_and_the_pack_name_the_baseline(tmp_path: Path) -> None:
     pack = tmp_path / "pack"
     assert _cli(db, "export", "audit", "--out", str(pack)).exit_code == 0
     head = json.loads((pack / "head.json").read_text())
-    assert head["baseline"].startswith("v1 (event #22, sha256 ")
+    assert head["baseline"].startswith("v1 (event #23, sha256 ")
     assert head["baseline"].endswith("1 hazard(s) changed since")

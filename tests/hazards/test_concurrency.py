@@ -73,7 +73,7 @@ def test_first_runs_racing_create_one_seeded_register(db_url: str) -> None:
     winner = f"user{results.index(15)}"
     service = open_register(db_url, winner)
     assert len(service.list_hazards()) == 15
-    assert service.verify_audit().count == 21  # 15 hazards, 2 users, a key, 2 signatures
+    assert service.verify_audit().count == 22  # 15 hazards, 2 users, a key, 2 signatures, limits
     service.close()
 
 

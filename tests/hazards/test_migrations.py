@@ -70,7 +70,7 @@ def _legacy_add(url: str, hazard_id: str, descriptions: list[str]) -> str:
         {**data, "revision": 1, "status": "open", "created_by": "admin", "created_at": now,
          "updated_by": "admin", "updated_at": now}
     )  # fmt: skip
-    legacy = hazard.draft().model_dump(mode="json")
+    legacy = hazard.draft().stored_data()  # the content as the old model wrote it
     for control in legacy["controls"]:
         del control["id"]
     content = json.dumps(legacy, sort_keys=True, ensure_ascii=False)
