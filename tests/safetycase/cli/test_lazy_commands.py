@@ -33,7 +33,7 @@ def test_plan_runs_without_the_database_or_optimiser_stacks(tmp_path: Path) -> N
 def test_help_lists_every_command_in_order() -> None:
     result = CliRunner().invoke(app, ["--help"], terminal_width=200)
     assert result.exit_code == 0
-    positions = [result.output.index(f" {name} ") for name in COMMAND_MODULES]
+    positions = [result.output.index(f"│ {name} ") for name in COMMAND_MODULES]  # row starts
     assert positions == sorted(positions)
 
 
