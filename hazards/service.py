@@ -125,6 +125,7 @@ class ImportResult(BaseModel):
     edited: tuple[str, ...] = ()
     restored: tuple[str, ...] = ()
     unchanged: tuple[str, ...] = ()
+    limits: bool = False  # the machine's limits were changed (a JSON export holds them)
 
 
 def _first_revision(draft: HazardDraft, author: str, now: str) -> Hazard:
@@ -866,13 +867,17 @@ class RegisterService:
 
         with self._reader() as repo:
             hazards = repo.hazards()
-        return export_sheet(hazards, self.method, fmt)
+            text = repo.meta("limits")
+        limits = MachineLimits.model_validate_json(text) if text else None
+        return export_sheet(hazards, self.method, fmt, limits)
 
     def import_file(self, path: Path) -> ImportResult:
         """Validate a whole sheet, then apply all of it in one transaction (or nothing)."""
-        from hazards.sheets import plan_import, read_sheet
+        from hazards.sheets import plan_import, read_limits, read_sheet
 
         rows, problems = read_sheet(path, self.method)
+        limits, limit_problems = read_limits(path)
+        problems = limit_problems + problems
 
         def work(repo: Repository) -> ImportResult:
             user = self._require(repo, Action.IMPORT)
@@ -917,11 +922,18 @@ class RegisterService:
                 else:
                     self._revise(repo, item.current, item.draft, "import")
                     edited.append(item.draft.id)
+            text = repo.meta("limits")
+            old = MachineLimits.model_validate_json(text) if text else None
+            changed = limits is not None and limits != old
+            if changed:
+                assert limits is not None
+                _store_limits(repo, utc_now(), self.user, old, limits)
             return ImportResult(
                 created=tuple(created),
                 edited=tuple(edited),
                 restored=tuple(restored),
                 unchanged=tuple(unchanged),
+                limits=changed,
             )
 
         return self._checked(Action.IMPORT, f"import:{path.name}", work)

@@ -36,6 +36,7 @@ from hazards.hazard import (
     assess,
 )
 from hazards.limits import INT_MAX, JSON_DEPTH_MAX, json_depth, xml_safe
+from hazards.machine import LIMIT_FIELDS, MachineLimits
 from hazards.method import RiskMethod, Scale
 from hazards.repository import Repository
 from hazards.roles import Action, User, allowed
@@ -229,17 +230,20 @@ def _xlsx_cell(sheet: Any, value: Any) -> Any:
 
 
 def export_sheet(
-    hazards: Iterable[Hazard], method: RiskMethod, fmt: Literal["csv", "xlsx", "json"]
+    hazards: Iterable[Hazard],
+    method: RiskMethod,
+    fmt: Literal["csv", "xlsx", "json"],
+    limits: MachineLimits | None = None,
 ) -> bytes:
-    """The hazards (by id) as CSV, XLSX or JSON bytes: every field, deterministic."""
+    """The hazards (by id) as CSV, XLSX or JSON bytes: every field, deterministic; the JSON
+    document also holds the machine's limits when the register has them."""
     ordered = sorted(hazards, key=lambda h: h.id)
     header = columns(method)
     if fmt == "json":
-        document = {
-            "format": FORMAT,
-            "method": method.id,
-            "hazards": [_entry(h, method) for h in ordered],
-        }
+        document: dict[str, Any] = {"format": FORMAT, "method": method.id}
+        if limits is not None:
+            document["limits"] = limits.model_dump(mode="json")
+        document["hazards"] = [_entry(h, method) for h in ordered]
         return (json.dumps(document, ensure_ascii=False, indent=2) + "\n").encode()
     if fmt == "csv":
         buffer = io.StringIO()
@@ -589,6 +593,27 @@ def _row_at(name: str, number: int) -> Where:
 def _entry_at(name: str, number: int, method: RiskMethod) -> Where:
     """Where a JSON field is: file, entry (from 1), field path."""
     return lambda column: f"{name}: entry {number}, field {_json_column(column, method)}"
+
+
+def read_limits(path: Path) -> tuple[MachineLimits | None, list[str]]:
+    """The machine's limits a JSON export holds (None: none, or not a JSON file), and the
+    problems of a bad `limits` object (file, field, what was expected)."""
+    if path.suffix.lower() != ".json" or not path.is_file():
+        return None, []
+    try:
+        document = json.loads(path.read_text(encoding="utf-8"))
+    except (RecursionError, ValueError):
+        return None, []  # reported by read_sheet
+    if not isinstance(document, dict) or "limits" not in document:
+        return None, []
+    try:
+        return MachineLimits.model_validate(document["limits"]), []
+    except ValidationError as exc:
+        return None, [
+            f"{path}: field limits.{'.'.join(str(p) for p in e['loc'])}: expected "
+            f"{', '.join(LIMIT_FIELDS)} as text ({e['msg']})"
+            for e in exc.errors()
+        ]
 
 
 Raw = list[tuple[Where, dict[str, Any]]]

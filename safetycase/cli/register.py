@@ -518,6 +518,7 @@ def import_sheet(
         typer.echo(
             f"imported {file}: {len(result.created)} created, {len(result.edited)} edited, "
             f"{len(result.restored)} restored, {len(result.unchanged)} unchanged"
+            + ("; the limits of the machine updated" if result.limits else "")
         )
 
 

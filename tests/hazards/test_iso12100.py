@@ -12,6 +12,7 @@ import pytest
 from sqlalchemy import text
 from typer.testing import CliRunner, Result
 
+from hazards.errors import InvalidSheet
 from hazards.hazard import HazardDraft
 from hazards.service import init_register
 from safetycase.cli import app
@@ -103,3 +104,24 @@ def test_blank_new_fields_leave_the_stored_content_and_digest_as_before() -> Non
     assert json.loads(draft.content_json()) == before
     filled = draft.model_copy(update={"task": "cleaning"})
     assert filled.digest() != draft.digest() and '"task": "cleaning"' in filled.content_json()
+
+
+def test_a_json_export_carries_the_limits_into_another_register(tmp_path: Path) -> None:
+    source = init_register(f"sqlite:///{tmp_path / 'a.db'}", "admin")
+    document = json.loads(source.export("json"))
+    assert document["limits"]["space"].startswith("EXAMPLE: a level floor")
+    document["hazards"] = []
+    path = tmp_path / "limits.json"
+    path.write_text(json.dumps(document))
+    target = init_register(f"sqlite:///{tmp_path / 'b.db'}", "admin", empty=True)
+    assert target.import_file(path).limits
+    assert target.machine_limits() == source.machine_limits()
+    assert not target.import_file(path).limits  # the same again changes nothing
+    document["limits"] = {"space": 3}
+    path.write_text(json.dumps(document))
+    with pytest.raises(InvalidSheet) as info:
+        target.import_file(path)
+    assert info.value.problems[0].startswith(f"{path}: field limits.space: expected ")
+    assert target.verify_audit().intact
+    source.close()
+    target.close()
