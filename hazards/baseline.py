@@ -58,6 +58,24 @@ def _risk(data: Mapping[str, Any], method: RiskMethod, which: str) -> str:
     return f"{score.risk} {score.band}" if score is not None else "—"
 
 
+def _control_changes(old: list[dict[str, Any]], new: list[dict[str, Any]]) -> str | None:
+    """Controls added, removed and changed, matched by stable id (by text for a baseline
+    frozen before the ids)."""
+    by_id = all(c.get("id") for c in (*old, *new))
+
+    def keyed(controls: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+        return {str(c["id"] if by_id else c["description"]): c for c in controls}
+
+    before, after = keyed(old), keyed(new)
+    added = [k for k in after if k not in before]
+    removed = [k for k in before if k not in after]
+    changed = [k for k in after if k in before and before[k] != after[k]]
+    if not (added or removed or changed):
+        return None
+    text = f"controls +{len(added)} −{len(removed)}"
+    return text + (f", changed {', '.join(changed)}" if changed else "")
+
+
 def _changes(old: Mapping[str, Any], new: Mapping[str, Any], method: RiskMethod) -> list[str]:
     """What differs in one hazard, for people."""
     parts: list[str] = []
@@ -65,12 +83,9 @@ def _changes(old: Mapping[str, Any], new: Mapping[str, Any], method: RiskMethod)
         before, after = _risk(old, method, which), _risk(new, method, which)
         if before != after:
             parts.append(f"{which} R {before} → {after}")
-    old_controls = [c["description"] for c in old["controls"]]
-    new_controls = [c["description"] for c in new["controls"]]
-    added = [c for c in new_controls if c not in old_controls]
-    removed = [c for c in old_controls if c not in new_controls]
-    if added or removed:
-        parts.append(f"controls +{len(added)} −{len(removed)}")
+    controls = _control_changes(old["controls"], new["controls"])
+    if controls:
+        parts.append(controls)
     signed = [s for s in new["signatures"] if s not in old["signatures"]]
     for s in signed:
         parts.append(f"signed r{s['revision']} {s['meaning']} by {s['signer']}")

@@ -10,7 +10,7 @@ from sqlalchemy import text
 from typer.testing import CliRunner, Result
 
 from hazards.errors import AlreadyExists, BadInput
-from hazards.service import RegisterService
+from hazards.service import RegisterService, init_register
 from safetycase.cli import app
 from tests.hazards.conftest import raw_engine
 
@@ -80,3 +80,15 @@ def test_the_cli_and_the_pack_name_the_baseline(tmp_path: Path) -> None:
     head = json.loads((pack / "head.json").read_text())
     assert head["baseline"].startswith("v1 (event #23, sha256 ")
     assert head["baseline"].endswith("1 hazard(s) changed since")
+
+
+def test_the_diff_names_controls_by_their_stable_ids(tmp_path: Path) -> None:
+    admin = init_register(f"sqlite:///{tmp_path / 'c.db'}", "admin")
+    admin.create_baseline("before")
+    design, guard = admin.get("HZ-001").controls
+    reworded = guard.model_copy(update={"description": "Left/right difference watched"})
+    admin.edit("HZ-001", 1, {"controls": [design, reworded]})
+    assert admin.diff_baselines("before") == [
+        "changed  HZ-001  controls +0 −0, changed HZ-001/C-0002; revision 1 → 2"
+    ]
+    admin.close()
