@@ -410,18 +410,17 @@ class RegisterService:
         return self._checked(Action.READ, f"user:{name}", work)
 
     def revoke_key(self, name: str) -> User:
-        """Revoke a user's key (an admin, or the user themself): they can sign again only
-        after registering a key of their own."""
+        """Revoke a user's key (admin only: a lost or compromised key); the user signs again
+        only after registering a new key of their own. Not the user themself: that would let
+        whoever logs in as them replace their key without the old one."""
         check_user_name(name)
-        identity = self.identity()
 
         def work(repo: Repository) -> User:
             old = repo.user(name)
             if old is None:
                 raise NotFound(f"{name} is not a user of this register")
             acting = repo.user(self.user)
-            own = name == self.user == identity
-            if not own and (acting is None or acting.role != Role.ADMIN):
+            if acting is None or acting.role != Role.ADMIN:
                 raise PermissionDenied(
                     f"{self.user} may not revoke the key of {name}: an admin may"
                 )

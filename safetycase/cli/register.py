@@ -757,7 +757,7 @@ def keys_revoke(
     db: DbOption = None,
     user: UserOption = None,
 ) -> None:
-    """Revoke a user's key (admin, or your own): they sign again after `keys create`."""
+    """Revoke a user's key (admin only: a lost key); they sign again after `keys create`."""
     with errors():
         _open(db, user).revoke_key(name)
     typer.echo(f"the key of {name} is revoked")

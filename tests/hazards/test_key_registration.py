@@ -47,6 +47,9 @@ def test_a_new_key_needs_the_old_keys_signature_or_a_revocation(tmp_path: Path) 
     assert rita.whoami().public_key == public_key_text(new)
     with pytest.raises(PermissionDenied, match="rita may not revoke the key of admin"):
         rita.revoke_key("admin")
+    own = pytest.raises(PermissionDenied, match="rita may not revoke the key of rita")
+    with own, logged_in_as("rita"):  # else whoever logs in as rita could swap her key
+        rita.revoke_key("rita")
     admin.revoke_key("rita")  # a lost key: an admin revokes it ...
     assert rita.whoami().public_key is None
     third = Ed25519PrivateKey.generate()
