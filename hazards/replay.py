@@ -19,12 +19,15 @@ from typing import Any
 
 from hazards.audit import Row
 from hazards.hazard import STORED, Hazard
+from hazards.machine import LIMITS_ENTITY
 from hazards.method import RiskMethod
 from hazards.repository import Repository, row_values
+from hazards.signing import key_event_problem
 
 HAZARD_CREATE = frozenset({"add", "import"})
 HAZARD_REVISE = frozenset({"edit", "import"})
 HAZARD_SIGN = frozenset({"review", "accept"})
+CONTROL_IDS = "control-ids"  # hazards_0004 numbered the stored controls (content unchanged)
 
 
 def state_digest(data: Any) -> str:
@@ -45,6 +48,8 @@ class Replayed:
     evidence: dict[str, str | None] = field(default_factory=dict)
     last: dict[str, int] = field(default_factory=dict)  # entity -> seq of its newest event
     baselines: dict[str, str] = field(default_factory=dict)  # name -> content hash
+    key_problems: list[str] = field(default_factory=list)  # key events without their proofs
+    limits: dict[str, Any] | None = None  # the machine's limits (ISO 12100 §5.3)
 
     def apply(self, row: Row) -> None:
         """Replay one event (rows in chain order; refusals and reads change nothing)."""
@@ -54,9 +59,11 @@ class Replayed:
         after = json.loads(after_text) if after_text else None
         self.last[entity] = seq
         if entity.startswith("user:"):
-            self._user(entity[5:], action, actor, at, after)
+            self._user(entity[5:], action, actor, seq, after)
         elif entity.startswith("baseline:") and isinstance(after, dict):
             self.baselines[entity[9:]] = str(after.get("content_hash"))
+        elif entity == LIMITS_ENTITY:
+            self.limits = after if isinstance(after, dict) else None
         elif entity.startswith("evidence:"):
             self.evidence[entity[9:]] = after.get("state") if isinstance(after, dict) else None
         elif action == "init" and isinstance(after, dict):
@@ -65,12 +72,16 @@ class Replayed:
         elif isinstance(after, dict):
             self._hazard(entity, action, revision, actor, at, after)
 
-    def _user(self, name: str, action: str, actor: str, at: str, after: Any) -> None:
+    def _user(self, name: str, action: str, actor: str, seq: int, after: Any) -> None:
         if action == "user-removed":
             self.users.pop(name, None)
             return
         old = self.users.get(name)
-        if action == "user-key" and old is not None:
+        if action in ("user-key", "user-key-revoked") and old is not None:
+            if action == "user-key" and "proof" in after:  # events before proofs: unconfirmed
+                problem = key_event_problem(name, old["public_key"], after)
+                if problem is not None:
+                    self.key_problems.append(f"hz_audit #{seq} user-key: {problem}")
             old["public_key"] = after.get("public_key")
             return
         self.users[name] = {
@@ -106,6 +117,8 @@ class Replayed:
             current.update(after)
             current.update(revision=revision, updated_by=actor, updated_at=at)
             current["status"] = _status(revision, current["signatures"])
+        elif action == CONTROL_IDS and current is not None:
+            current["controls"] = after.get("controls", current["controls"])
         elif action in HAZARD_SIGN and current is not None and "signature" in after:
             current["signatures"] = [*current["signatures"], after["signature"]]
             current["status"] = after.get("status", current["status"])
@@ -160,7 +173,9 @@ def _shown(value: Any) -> str:
 def first_disagreement(repo: Repository, replayed: Replayed, method: RiskMethod) -> str | None:
     """The first table row that differs from the replayed events, as one line (None if none)."""
     return (
-        _method_problem(repo, replayed)
+        (replayed.key_problems[0] if replayed.key_problems else None)
+        or _method_problem(repo, replayed)
+        or _limits_problem(repo, replayed)
         or _user_problem(repo, replayed)
         or _hazard_problem(repo, replayed, method)
         or _baseline_problem(repo, replayed)
@@ -205,6 +220,17 @@ def _method_problem(repo: Repository, replayed: Replayed) -> str | None:
         return (
             f"hz_meta method {replayed.method}: its scales or bands differ from those chosen "
             f"at init: the table was changed outside the register"
+        )
+    return None
+
+
+def _limits_problem(repo: Repository, replayed: Replayed) -> str | None:
+    text = repo.meta("limits")
+    stored = json.loads(text) if text else None
+    if stored != replayed.limits:
+        return (
+            f"hz_meta limits: the machine's limits differ from those of the audit trail; "
+            f"{_outside(LIMITS_ENTITY, replayed)}"
         )
     return None
 

@@ -26,6 +26,7 @@ from hazards.audit import AuditEvent, AuditReport, utc_now, verify_rows
 from hazards.baseline import BaselineInfo, Snapshot, snapshot
 from hazards.baseline import check_name as check_baseline_name
 from hazards.baseline import diff as baseline_diff
+from hazards.control_ids import assign as assign_control_ids
 from hazards.errors import (
     AlreadyExists,
     BadInput,
@@ -49,6 +50,7 @@ from hazards.hazard import (
     assess,
 )
 from hazards.limits import check_user_name
+from hazards.machine import LIMIT_FIELDS, LIMITS_ENTITY, MachineLimits
 from hazards.method import RiskMethod, default_method, method_from_data
 from hazards.persistence import (
     BaselineRow,
@@ -64,17 +66,20 @@ from hazards.replay import Replayed, first_disagreement, state_digest
 from hazards.repository import HazardFilter, Repository, canonical
 from hazards.roles import Action, Role, User, allowed
 from hazards.rules import check_acceptable, check_comment, check_signer, status_of
-from hazards.seed import example_hazards
+from hazards.seed import EXAMPLE_LIMITS, example_hazards
 from hazards.signing import (
     Passphrase,
     SigningError,
     example_key,
     key_path,
+    key_statement,
     load_key,
     passphrase_from_env,
     public_key_text,
+    replacement_statement,
     sign,
 )
+from hazards.suspect import Reliance, reliance
 
 ENV_USER = "RISEGUARD_USER"
 SEED_AUTHOR = "example-seed"
@@ -120,13 +125,15 @@ class ImportResult(BaseModel):
     edited: tuple[str, ...] = ()
     restored: tuple[str, ...] = ()
     unchanged: tuple[str, ...] = ()
+    limits: bool = False  # the machine's limits were changed (a JSON export holds them)
 
 
 def _first_revision(draft: HazardDraft, author: str, now: str) -> Hazard:
-    """A new hazard record: revision 1, open, created and last changed by `author` at `now`."""
+    """A new hazard record: revision 1, open, created and last changed by `author` at `now`;
+    its controls numbered C-0001, C-0002, … (ids given with them kept)."""
     return Hazard.model_validate(
         {
-            **draft.model_dump(),
+            **assign_control_ids(draft, None, 0).model_dump(),
             "revision": 1,
             "status": HazardStatus.OPEN,
             "created_by": author,
@@ -174,6 +181,16 @@ def _signed(
         {"status": hazard.status.value, "signature": signature.model_dump(mode="json")},
     )
     return hazard
+
+
+def _store_limits(
+    repo: Repository, now: str, actor: str, old: MachineLimits | None, new: MachineLimits
+) -> None:
+    """Store the machine's limits and log the change."""
+    data = new.model_dump(mode="json")
+    repo.set_meta("limits", json.dumps(data, sort_keys=True, ensure_ascii=False))
+    before = old.model_dump(mode="json") if old is not None else None
+    repo.append(now, actor, "limits", LIMITS_ENTITY, None, before, data)
 
 
 def _keep_an_admin(repo: Repository, name: str, what: str) -> None:
@@ -344,37 +361,81 @@ class RegisterService:
 
         return self._checked(Action.MANAGE_USERS, f"user:{name}", work)
 
-    def set_key(self, name: str, public_key: str) -> User:
-        """Register a user's public key: their own first key, or any change by an admin.
+    def register_key(
+        self, key: Ed25519PrivateKey, previous: Ed25519PrivateKey | None = None
+    ) -> User:
+        """Register this user's own public key, proving possession: the key signs (user, key,
+        time), and the event carrying that proof is checked again by every `audit verify`.
 
-        A first key binds a name to whoever holds the private key from then on, so a user
-        registers their own only as who they are to the system (the OS login, or the
-        PostgreSQL session user on a server), never as a `--user` claim; an admin may set
-        or replace any key (a lost one). Every change is an event in the chain.
+        Only as who one is to the system (the OS login, or the PostgreSQL session user on a
+        server), never on someone else's behalf, not even by an admin. A key that replaces
+        one not revoked needs the old key's signature too (`previous`); the same key again
+        confirms a key registered before proofs existed.
         """
-        check_user_name(name)
+        name = self.user
         identity = self.identity()
+        at = utc_now()
+        public = public_key_text(key)
+        after: dict[str, Any] = {
+            "public_key": public,
+            "at": at,
+            "proof": sign(key, key_statement(name, public, at)),
+        }
+
+        def work(repo: Repository) -> User:
+            old = repo.user(name)
+            if old is None:
+                raise NotFound(f"{name} is not a user of this register")
+            if name != identity:
+                raise PermissionDenied(
+                    f"{name} may not register a key: a user registers only their own key, as "
+                    f"who they are to the system ({identity})"
+                )
+            if old.public_key and old.public_key != public:
+                if previous is None or public_key_text(previous) != old.public_key:
+                    raise RuleViolation(
+                        f"{name} has another key registered: replace it with "
+                        f"`riseguard keys rotate` (the old key signs the new one), or ask an "
+                        f"admin to revoke it first (`riseguard keys revoke {name}`)"
+                    )
+                statement = replacement_statement(name, old.public_key, public, at)
+                after["endorsement"] = sign(previous, statement)
+            user = old.model_copy(update={"public_key": public})
+            repo.put_user(user)
+            repo.append(
+                at, name, "user-key", f"user:{name}", None, {"public_key": old.public_key}, after
+            )
+            return user
+
+        return self._checked(Action.READ, f"user:{name}", work)
+
+    def revoke_key(self, name: str) -> User:
+        """Revoke a user's key (admin only: a lost or compromised key); the user signs again
+        only after registering a new key of their own. Not the user themself: that would let
+        whoever logs in as them replace their key without the old one."""
+        check_user_name(name)
 
         def work(repo: Repository) -> User:
             old = repo.user(name)
             if old is None:
                 raise NotFound(f"{name} is not a user of this register")
             acting = repo.user(self.user)
-            own_first = name == self.user == identity and old.public_key is None
-            if not own_first and (acting is None or acting.role != Role.ADMIN):
+            if acting is None or acting.role != Role.ADMIN:
                 raise PermissionDenied(
-                    f"{self.user} may not set the key of {name}: a user registers their own "
-                    f"first key as who they are to the system ({identity}), an admin any key"
+                    f"{self.user} may not revoke the key of {name}: an admin may"
                 )
-            user = old.model_copy(update={"public_key": public_key})
+            if old.public_key is None:
+                raise RuleViolation(f"{name} has no key to revoke")
+            user = old.model_copy(update={"public_key": None})
             repo.put_user(user)
             repo.append(
                 utc_now(),
                 self.user,
-                "user-key",
+                "user-key-revoked",
                 f"user:{name}",
-                before={"public_key": old.public_key},
-                after={"public_key": public_key},
+                None,
+                {"public_key": old.public_key},
+                {"public_key": None},
             )
             return user
 
@@ -410,6 +471,35 @@ class RegisterService:
             return old
 
         return self._checked(Action.MANAGE_USERS, f"user:{name}", work)
+
+    # --- the machine's limits (ISO 12100 §5.3) -------------------------------------------
+
+    def machine_limits(self) -> MachineLimits:
+        """The register's limits of the machine, intended use and foreseeable misuse."""
+        with self._reader() as repo:
+            text = repo.meta("limits")
+        return MachineLimits.model_validate_json(text) if text else MachineLimits()
+
+    def set_machine_limits(self, changes: Mapping[str, str]) -> MachineLimits:
+        """Change some of the limits (engineer or admin); an event in the chain."""
+        unknown = sorted(set(changes) - set(LIMIT_FIELDS))
+        if unknown:
+            raise BadInput(f"limits: unknown item(s) {', '.join(unknown)}")
+
+        def work(repo: Repository) -> MachineLimits:
+            text = repo.meta("limits")
+            old = MachineLimits.model_validate_json(text) if text else MachineLimits()
+            try:
+                new = MachineLimits.model_validate({**old.model_dump(), **changes})
+            except ValidationError as exc:
+                first = exc.errors()[0]
+                where = ".".join(str(p) for p in first["loc"])
+                raise RuleViolation(f"limits: {where}: {first['msg']}") from None
+            if new != old:
+                _store_limits(repo, utc_now(), self.user, old if text else None, new)
+            return new
+
+        return self._checked(Action.EDIT, LIMITS_ENTITY, work)
 
     # --- reads -------------------------------------------------------------------------
 
@@ -457,6 +547,11 @@ class RegisterService:
         """The audit trail (the newest `limit` events), oldest first."""
         with self._reader() as repo:
             return repo.events(limit=limit)
+
+    def reliance(self) -> Reliance:
+        """Control changes and what relied on them (signatures, evidence), from the trail."""
+        with self._reader() as repo:
+            return reliance(repo.audit_rows())
 
     def verify_audit(self) -> AuditReport:
         """Recompute the hash chain and replay it against the tables: intact with a count, or
@@ -556,7 +651,9 @@ class RegisterService:
         return self._checked(Action.ADD, draft.id, work)
 
     def _revise(self, repo: Repository, old: Hazard, new: HazardDraft, action: str) -> Hazard:
-        """Store a new revision by this user (no-op if nothing changed)."""
+        """Store a new revision by this user (no-op if nothing changed); new controls get
+        fresh ids, kept ones keep theirs."""
+        new = assign_control_ids(new, old.controls, repo.control_numbers_used(old.id))
         if new == old.draft():
             return old
         now = utc_now()
@@ -636,12 +733,19 @@ class RegisterService:
         the role may not sign anyway (the write then refuses and logs it)."""
         with self._read() as repo:
             user = repo.user(self.user)
+            confirmed = user is not None and repo.key_confirmed(user)
         if user is None or not allowed(user.role, action):
             return None
         if user.public_key is None:
             raise SigningError(
                 f"{self.user} has no public key in this register: create a key pair with "
                 f"`riseguard keys create`"
+            )
+        if not confirmed:
+            raise SigningError(
+                f"the key registered for {self.user} carries no proof that {self.user} holds "
+                f"it (set before proofs, or by an admin): confirm it with `riseguard keys "
+                f"confirm` as {self.user}"
             )
         key = load_key(self.user, self.passphrase)
         if public_key_text(key) != user.public_key:
@@ -762,13 +866,17 @@ class RegisterService:
 
         with self._reader() as repo:
             hazards = repo.hazards()
-        return export_sheet(hazards, self.method, fmt)
+            text = repo.meta("limits")
+        limits = MachineLimits.model_validate_json(text) if text else None
+        return export_sheet(hazards, self.method, fmt, limits)
 
     def import_file(self, path: Path) -> ImportResult:
         """Validate a whole sheet, then apply all of it in one transaction (or nothing)."""
-        from hazards.sheets import plan_import, read_sheet
+        from hazards.sheets import plan_import, read_limits, read_sheet
 
         rows, problems = read_sheet(path, self.method)
+        limits, limit_problems = read_limits(path)
+        problems = limit_problems + problems
 
         def work(repo: Repository) -> ImportResult:
             user = self._require(repo, Action.IMPORT)
@@ -777,6 +885,10 @@ class RegisterService:
             created, edited, restored, unchanged = [], [], [], []
             for item in plan:
                 if item.record is not None:
+                    item = item.model_copy(
+                        update={"record": assign_control_ids(item.record, None, 0)}
+                    )
+                    assert item.record is not None
                     repo.insert(item.record, self.method)
                     repo.append(
                         utc_now(),
@@ -809,11 +921,18 @@ class RegisterService:
                 else:
                     self._revise(repo, item.current, item.draft, "import")
                     edited.append(item.draft.id)
+            text = repo.meta("limits")
+            old = MachineLimits.model_validate_json(text) if text else None
+            changed = limits is not None and limits != old
+            if changed:
+                assert limits is not None
+                _store_limits(repo, utc_now(), self.user, old, limits)
             return ImportResult(
                 created=tuple(created),
                 edited=tuple(edited),
                 restored=tuple(restored),
                 unchanged=tuple(unchanged),
+                limits=changed,
             )
 
         return self._checked(Action.IMPORT, f"import:{path.name}", work)
@@ -858,10 +977,11 @@ def _create(engine: Engine, user: str, empty: bool, method: RiskMethod | None) -
                     hazard.id,
                     1,
                     None,
-                    draft.model_dump(mode="json"),
+                    hazard.draft().model_dump(mode="json"),
                     note="example register: to be reviewed, not an assessment",
                 )
             _example_signatures(repo, chosen, now)
+            _store_limits(repo, now, SEED_AUTHOR, None, EXAMPLE_LIMITS)
     return True
 
 
@@ -882,8 +1002,11 @@ def _example_signatures(repo: Repository, method: RiskMethod, now: str) -> None:
         public_key=public,
     )  # fmt: skip
     repo.put_user(reviewer)
-    after = {"role": Role.REVIEWER.value, "public_key": public}
-    repo.append(now, SEED_AUTHOR, "user", f"user:{EXAMPLE_REVIEWER}", None, None, after)
+    entity = f"user:{EXAMPLE_REVIEWER}"
+    repo.append(now, SEED_AUTHOR, "user", entity, None, None, {"role": Role.REVIEWER.value})
+    proof = sign(key, key_statement(EXAMPLE_REVIEWER, public, now))  # the key registers itself
+    registration = {"public_key": public, "at": now, "proof": proof}
+    repo.append(now, EXAMPLE_REVIEWER, "user-key", entity, None, {"public_key": None}, registration)
     note = "EXAMPLE signature with the EXAMPLE key: not a real review"
     hazard = _signed(repo, method, hazard, EXAMPLE_REVIEWER, "reviewed", note, key, now)
     _signed(repo, method, hazard, EXAMPLE_REVIEWER, "accepted", note, key, now)

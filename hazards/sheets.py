@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import json
 import re
 import zipfile
@@ -24,6 +25,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 from hazards.errors import InvalidSheet, RuleViolation
 from hazards.hazard import (
     HAZARD_ID_PATTERN,
+    ISO_12100_FIELDS,
     Control,
     Hazard,
     HazardCategory,
@@ -34,6 +36,7 @@ from hazards.hazard import (
     assess,
 )
 from hazards.limits import INT_MAX, JSON_DEPTH_MAX, json_depth, xml_safe
+from hazards.machine import LIMIT_FIELDS, MachineLimits
 from hazards.method import RiskMethod, Scale
 from hazards.repository import Repository
 from hazards.roles import Action, User, allowed
@@ -59,6 +62,7 @@ def columns(method: RiskMethod) -> list[str]:
         "harm",
         "persons",
         "phase",
+        *ISO_12100_FIELDS,
         *scales,
         "initial_risk",
         "initial_band",
@@ -97,6 +101,7 @@ def _flat(hazard: Hazard, method: RiskMethod) -> dict[str, Any]:
         "harm": hazard.harm,
         "persons": "; ".join(p.value for p in hazard.persons),
         "phase": hazard.phase.value,
+        **{name: getattr(hazard, name) for name in ISO_12100_FIELDS},
     }
     for scale in method.scales:
         cells[scale.column] = hazard.initial.scores[scale.key]
@@ -139,6 +144,7 @@ def _entry(hazard: Hazard, method: RiskMethod) -> dict[str, Any]:
         "harm": hazard.harm,
         "persons": [p.value for p in hazard.persons],
         "phase": hazard.phase.value,
+        **{name: getattr(hazard, name) for name in ISO_12100_FIELDS},
         "initial": estimate(
             hazard.initial.scores, assessment.initial.risk, assessment.initial.band
         ),
@@ -224,17 +230,20 @@ def _xlsx_cell(sheet: Any, value: Any) -> Any:
 
 
 def export_sheet(
-    hazards: Iterable[Hazard], method: RiskMethod, fmt: Literal["csv", "xlsx", "json"]
+    hazards: Iterable[Hazard],
+    method: RiskMethod,
+    fmt: Literal["csv", "xlsx", "json"],
+    limits: MachineLimits | None = None,
 ) -> bytes:
-    """The hazards (by id) as CSV, XLSX or JSON bytes: every field, deterministic."""
+    """The hazards (by id) as CSV, XLSX or JSON bytes: every field, deterministic; the JSON
+    document also holds the machine's limits when the register has them."""
     ordered = sorted(hazards, key=lambda h: h.id)
     header = columns(method)
     if fmt == "json":
-        document = {
-            "format": FORMAT,
-            "method": method.id,
-            "hazards": [_entry(h, method) for h in ordered],
-        }
+        document: dict[str, Any] = {"format": FORMAT, "method": method.id}
+        if limits is not None:
+            document["limits"] = limits.model_dump(mode="json")
+        document["hazards"] = [_entry(h, method) for h in ordered]
         return (json.dumps(document, ensure_ascii=False, indent=2) + "\n").encode()
     if fmt == "csv":
         buffer = io.StringIO()
@@ -388,6 +397,7 @@ class _RowCheck:
             "situation": _text(self.cells.get("situation")),
             "harm": _text(self.cells.get("harm")),
             "rationale": _text(self.cells.get("rationale")),
+            **{name: _text(self.cells.get(name)) for name in ISO_12100_FIELDS},
         }
         if data["id"] and not re.fullmatch(HAZARD_ID_PATTERN, data["id"]):
             self.bad("id", "an id like HZ-001 (capitals, a dash, three or more digits)", data["id"])
@@ -463,17 +473,27 @@ class _RowCheck:
                 self.bad(column, f"{want} (computed from the scores) or blank", bad_value)
 
     def _controls(self) -> list[Control] | None:
-        """The controls (a JSON list), or None when they are bad (reported)."""
+        """The controls (a JSON list) in ISO 12100 order, or None when bad (reported)."""
         try:
-            return [Control.model_validate(c) for c in _json_list(self.cells.get("controls"))]
+            controls = [Control.model_validate(c) for c in _json_list(self.cells.get("controls"))]
         except (ValueError, ValidationError, TypeError):
             self.bad(
                 "controls",
-                'a JSON list of {"step": design|safeguard|information, "description", '
-                '"safety_function": "SF-…" or null, "verification"}',
+                'a JSON list of {"id": "HZ-001/C-0001" or "" for a new one, "step": '
+                'design|safeguard|information, "description", "safety_function": "SF-…" or '
+                'null, "verification"}',
                 self.cells.get("controls"),
             )
             return None
+        for number, (first, then) in enumerate(itertools.pairwise(controls), 2):
+            if then.step.order < first.step.order:
+                self.problems.append(
+                    f"{self.where('controls')}: expected the controls in ISO 12100 order "
+                    f"(design, then safeguard, then information), but control {number} "
+                    f"({then.step.value}) follows one of step {first.step.value}"
+                )
+                return None
+        return controls
 
     def _draft(self, data: dict[str, Any]) -> HazardDraft | None:
         """The draft the fields make, or None with every field the model refuses reported."""
@@ -575,6 +595,27 @@ def _entry_at(name: str, number: int, method: RiskMethod) -> Where:
     return lambda column: f"{name}: entry {number}, field {_json_column(column, method)}"
 
 
+def read_limits(path: Path) -> tuple[MachineLimits | None, list[str]]:
+    """The machine's limits a JSON export holds (None: none, or not a JSON file), and the
+    problems of a bad `limits` object (file, field, what was expected)."""
+    if path.suffix.lower() != ".json" or not path.is_file():
+        return None, []
+    try:
+        document = json.loads(path.read_text(encoding="utf-8"))
+    except (RecursionError, ValueError):
+        return None, []  # reported by read_sheet
+    if not isinstance(document, dict) or "limits" not in document:
+        return None, []
+    try:
+        return MachineLimits.model_validate(document["limits"]), []
+    except ValidationError as exc:
+        return None, [
+            f"{path}: field limits.{'.'.join(str(p) for p in e['loc'])}: expected "
+            f"{', '.join(LIMIT_FIELDS)} as text ({e['msg']})"
+            for e in exc.errors()
+        ]
+
+
 Raw = list[tuple[Where, dict[str, Any]]]
 """Rows read from a file, not yet validated: where each is, and its cells by column."""
 
@@ -658,7 +699,7 @@ def _header_problems(name: str, header: list[str], method: RiskMethod) -> list[s
 
 
 _JSON_FIELDS = frozenset(
-    {"id", "title", "hazard", "situation", "harm", "persons", "phase"}
+    {"id", "title", "hazard", "situation", "harm", "persons", "phase", *ISO_12100_FIELDS}
     | {"initial", "controls", "residual", "rationale", *RECORD_COLUMNS}
 )
 
@@ -725,12 +766,18 @@ def _valid_rows(raw: Raw, method: RiskMethod) -> tuple[list[SheetRow], list[str]
 
 
 def _signature_problem(
-    record: Hazard, signature: Signature, users: Mapping[str, User], importer: str
+    record: Hazard,
+    signature: Signature,
+    users: Mapping[str, User],
+    importer: str,
+    confirmed: set[str] | None = None,
 ) -> str | None:
     """Why a restored signature cannot be taken as it is, or None if it verifies."""
     user = users.get(signature.signer)
     if user is None:
         return f"{signature.signer} is not a user of this register"
+    if confirmed is not None and user.public_key and user.name not in confirmed:
+        return f"the key registered for {user.name} carries no proof that they hold it"
     if signature.signer == importer:
         return f"it is by {importer}, who imports it: sign it in this register instead"
     if user.public_key is None or not signature.signature:
@@ -748,14 +795,18 @@ def _signature_problem(
 
 
 def _record_problems(
-    row: SheetRow, users: Mapping[str, User], importer: str, method: RiskMethod
+    row: SheetRow,
+    users: Mapping[str, User],
+    importer: str,
+    method: RiskMethod,
+    confirmed: set[str] | None = None,
 ) -> list[str]:
     """Every reason a restored record is refused: its signatures and the acceptance rules."""
     record = row.record
     assert record is not None
     problems = []
     for number, signature in enumerate(record.signatures, start=1):
-        reason = _signature_problem(record, signature, users, importer)
+        reason = _signature_problem(record, signature, users, importer, confirmed)
         if reason is not None:
             problems.append(
                 f"{row.label}: {record.id}: signature {number} ({signature.meaning} by "
@@ -787,6 +838,7 @@ def plan_import(
     plan: list[PlanItem] = []
     existing = repo.hazards_by_id(row.draft.id for row in rows)
     users = {u.name: u for u in repo.users()}
+    confirmed = {u.name for u in users.values() if repo.key_confirmed(u)}
     for row in rows:
         current = existing.get(row.draft.id)
         if current is None:
@@ -798,7 +850,7 @@ def plan_import(
                 )
                 continue
             if row.record is not None and method is not None:
-                refused = _record_problems(row, users, importer, method)
+                refused = _record_problems(row, users, importer, method, confirmed)
                 if refused:
                     problems.extend(refused)
                     continue
@@ -813,6 +865,11 @@ def plan_import(
             problems.append(
                 f"{row.label}: {row.draft.id} is at revision {current.revision}, the file was "
                 f"edited from revision {row.revision}: export again and re-apply your change"
+            )
+        elif current.controls and row.draft.controls and not any(c.id for c in row.draft.controls):
+            problems.append(
+                f"{row.label}: {row.draft.id}: its controls carry no ids (a sheet from before "
+                f"stable control ids): export again and re-apply your change"
             )
         else:
             plan.append(PlanItem(draft=row.draft, current=current, record=None))

@@ -16,19 +16,18 @@ from typing import TYPE_CHECKING
 from pydantic import BaseModel, ConfigDict
 
 from device.software_identity import identity_diff
-from hazards.hazard import Control, Hazard, assess
+from hazards.hazard import Control, ControlStep, Hazard, assess, control_number
 from hazards.method import RiskMethod
 from safetycase.evidence import (
     Evidence,
     Result,
-    control_ref,
-    parse_control_ref,
     running_version,
 )
 from safetycase.evidence_service import EvidenceService
 from safetycase.gsn import current_acceptance, evidence_for_control
 
 if TYPE_CHECKING:
+    from hazards.suspect import Reliance
     from safetycase.analyses import SafetyAnalyses
     from safetycase.completeness import Matrix
     from safetycase.functional_safety.records import SfVerdict
@@ -50,10 +49,13 @@ class GapKind(StrEnum):
     MATRIX_CELL_EMPTY = "matrix-cell-empty"
     PL_NOT_SHOWN = "pl-not-shown"
     MATRIX_CONTRADICTED = "matrix-contradicted"
+    SUSPECT_EVIDENCE = "suspect-evidence"
+    SUSPECT_SIGNATURE = "suspect-signature"
+    INFORMATION_ONLY = "information-only"
 
 
 class Gap(BaseModel):
-    """One row: the kind, the item to jump to (hazard, `HZ-001:C2`, evidence id), a message."""
+    """One row: the kind, the item to jump to (hazard, `HZ-001/C-0002`, evidence id), a message."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
@@ -143,6 +145,18 @@ def _hazard_gaps(
                 f"{hazard.id} has no risk control measure (R={final.risk})",
             )
         )
+    information_only = all(c.step is ControlStep.INFORMATION for c in hazard.controls)
+    if hazard.controls and information_only and not hazard.rationale.strip():
+        rows.append(
+            _gap(
+                GapKind.INFORMATION_ONLY,
+                hazard.id,
+                hazard.id,
+                f"{hazard.id}: its only controls are information for use; ISO 12100 puts "
+                f"inherent design and safeguarding first: say in the rationale why they "
+                f"are not practicable",
+            )
+        )
     for index, control in enumerate(hazard.controls, start=1):
         records = evidence_for_control(hazard, index, control, evidence)
         used.update(r.id for r in records)
@@ -182,7 +196,7 @@ def _hazard_gaps(
 
 def _control_gap(hazard: Hazard, index: int, control: Control, records: list[Evidence]) -> Gap:
     """A control without passing evidence: none at all, or what its records are instead."""
-    ref = control_ref(hazard.id, index)
+    ref = control.id
     how = (
         f"no evidence for {control.safety_function}"
         if control.safety_function
@@ -203,8 +217,9 @@ def _link_gaps(record: Evidence, known: dict[str, Hazard]) -> list[Gap]:
     """The record's links to controls and hazards that are not in the register."""
     rows: list[Gap] = []
     for ref in record.controls:
-        hid, index = parse_control_ref(ref)
-        if hid not in known or index > len(known[hid].controls):
+        owner = control_number(ref)
+        hid = owner[0] if owner else ref
+        if hid not in known or known[hid].control(ref) is None:
             rows.append(
                 _gap(
                     GapKind.BROKEN_LINK,
@@ -292,16 +307,57 @@ def pl_gaps(verdicts: Sequence[SfVerdict]) -> list[Gap]:
     ]
 
 
+def suspect_gaps(relied: Reliance, evidence: Sequence[Evidence]) -> list[Gap]:
+    """Signatures and evidence that relied on a control which changed after them: suspect
+    until the hazard is signed again, or the record re-run or linked again."""
+    rows: list[Gap] = []
+    for signed, change in relied.suspect_signatures():
+        rows.append(
+            _gap(
+                GapKind.SUSPECT_SIGNATURE,
+                change.hazard,
+                change.hazard,
+                f"{change.hazard}: the {signed.meaning} of r{signed.revision} by {signed.signer} "
+                f"relied on {change.control}, {_changed(change.what, change.revision)}: "
+                f"review {change.hazard} again",
+            )
+        )
+    for record in evidence:
+        for ref in record.controls:
+            linked = relied.suspect_link(record.id, ref)
+            if linked is None:
+                continue
+            rows.append(
+                _gap(
+                    GapKind.SUSPECT_EVIDENCE,
+                    record.id,
+                    linked.hazard,
+                    f"{record.id} supports {ref}, {_changed(linked.what, linked.revision)} "
+                    f"after the record: re-run it, or link it again "
+                    f"(`riseguard evidence link {record.id} --control {ref}`)",
+                )
+            )
+    return rows
+
+
+def _changed(what: str, revision: int | None) -> str:
+    at = f" in r{revision}" if revision is not None else ""
+    return f"which was removed{at}" if what == "removed" else f"whose {what} changed{at}"
+
+
 def compute_gaps(service: EvidenceService, analyses: SafetyAnalyses | None = None) -> list[Gap]:
     """The gaps of an open register and its evidence, on the running version, each single
     point of failure of the analyses' trees no safety function covers (the register's own
-    analyses unless others are given), and each safety function whose PL ≥ PLr is not shown."""
+    analyses unless others are given), what relied on a control that changed since, and each
+    safety function whose PL ≥ PLr is not shown."""
     from safetycase.analyses import register_analyses
     from safetycase.sf_service import SafetyFunctionService
 
     register = service.register
     if analyses is None:
         analyses = register_analyses(service)
-    rows = find_gaps(register.hazards(), register.method, service.list_evidence(), analyses)
+    evidence = service.list_evidence()
+    rows = find_gaps(register.hazards(), register.method, evidence, analyses)
+    rows.extend(suspect_gaps(register.reliance(), evidence))
     rows.extend(pl_gaps([v for _, v in SafetyFunctionService(service).verdicts()]))
     return rows

@@ -13,7 +13,7 @@ import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
 import typer
 
@@ -38,6 +38,9 @@ from hazards.service import RegisterService, init_register, open_register
 from safetycase.cli.exits import errors, fail
 from safetycase.cli.tui import TuiDb, TuiUser
 
+if TYPE_CHECKING:
+    from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PrivateKey
+
 # The same --db/--user as the main job's, which start-up builds from the light `tui` module.
 DbOption = TuiDb
 UserOption = TuiUser
@@ -50,12 +53,25 @@ users_app = typer.Typer(help="Users of the register and their roles.")
 audit_app = typer.Typer(help="The hash-chained audit trail.")
 baseline_app = typer.Typer(help="Baselines: the register frozen under a name, and diffs.")
 keys_app = typer.Typer(help="Your Ed25519 signing key: reviews and acceptances are signed.")
+register_app = typer.Typer(help="The register as a whole: the limits of the machine.")
+limits_app = typer.Typer(help="Limits of the machine, intended use, foreseeable misuse.")
+register_app.add_typer(limits_app, name="limits")
 
 
 # Choices named in the help text, which wraps at words (the type column broke them mid-word).
 CATEGORY_HELP = "category, one of: " + ", ".join(c.value for c in HazardCategory)
 PHASE_HELP = "life-cycle phase, one of: " + ", ".join(p.value for p in LifecyclePhase)
 STEP_HELP = "ISO 12100 step, one of: " + ", ".join(c.value for c in ControlStep)
+TASK_HELP = "the task the person is doing (ISO 12100 §5.4)"
+ZONE_HELP = "the hazard zone: where on or around the machine"
+EVENT_HELP = "the hazardous event that can cause the harm"
+SOURCES_HELP = "the data the estimate rests on (tests, field data, literature)"
+UNCERTAINTY_HELP = "how uncertain those data are"
+TaskOption = Annotated[str, typer.Option(help=TASK_HELP)]
+ZoneOption = Annotated[str, typer.Option(help=ZONE_HELP)]
+EventOption = Annotated[str, typer.Option(help=EVENT_HELP)]
+SourcesOption = Annotated[str, typer.Option(help=SOURCES_HELP)]
+UncertaintyOption = Annotated[str, typer.Option(help=UNCERTAINTY_HELP)]
 
 
 def register(app: typer.Typer) -> None:
@@ -66,6 +82,7 @@ def register(app: typer.Typer) -> None:
     app.add_typer(audit_app, name="audit")
     app.add_typer(keys_app, name="keys")
     app.add_typer(baseline_app, name="baseline")
+    app.add_typer(register_app, name="register")
 
 
 def _open(db: str | None, user: str | None) -> RegisterService:
@@ -139,14 +156,25 @@ def _show_text(hazard: Hazard, method: RiskMethod) -> str:
         f"  harm        {hazard.harm}",
         f"  persons     {', '.join(p.value for p in hazard.persons)}",
         f"  phase       {hazard.phase.value}",
+        *(
+            f"  {label:<11} {value}"
+            for label, value in (
+                ("task", hazard.task),
+                ("zone", hazard.hazard_zone),
+                ("event", hazard.hazardous_event),
+                ("data", hazard.data_sources),
+                ("uncertainty", hazard.uncertainty),
+            )
+            if value
+        ),
         f"  initial     {initial}",
         "  controls",
     ]
     if not hazard.controls:
         lines.append("    (none)")
-    for n, c in enumerate(hazard.controls, start=1):
+    for c in hazard.controls:
         sf = f" [{c.safety_function}]" if c.safety_function else ""
-        lines.append(f"    {n}. {c.step.value}{sf}: {c.description}")
+        lines.append(f"    {c.id}  {c.step.value}{sf}: {c.description}")
         if c.verification:
             lines.append(f"       evidence: {c.verification}")
     if hazard.residual is not None and a.residual is not None:
@@ -301,6 +329,11 @@ def add(
     ] = LifecyclePhase.USE,
     residual: Annotated[str | None, typer.Option(help="residual scores, same form")] = None,
     rationale: Annotated[str, typer.Option(help="ALARP rationale")] = "",
+    task: TaskOption = "",
+    zone: ZoneOption = "",
+    event: EventOption = "",
+    data_sources: SourcesOption = "",
+    uncertainty: UncertaintyOption = "",
 ) -> None:
     """Add a hazard (revision 1, open for review)."""
     with errors():
@@ -317,6 +350,11 @@ def add(
             "initial": {"scores": _scores(method, score, "--score")},
             "residual": {"scores": _scores(method, residual, "--residual")} if residual else None,
             "rationale": rationale,
+            "task": task,
+            "hazard_zone": zone,
+            "hazardous_event": event,
+            "data_sources": data_sources,
+            "uncertainty": uncertainty,
         }
         try:
             draft = HazardDraft.model_validate(data)
@@ -353,6 +391,11 @@ def edit(
     persons: Annotated[str | None, typer.Option(help="comma-separated")] = None,
     phase: Annotated[LifecyclePhase | None, typer.Option(metavar="PHASE", help=PHASE_HELP)] = None,
     rationale: Annotated[str | None, typer.Option()] = None,
+    task: Annotated[str | None, typer.Option(help=TASK_HELP)] = None,
+    zone: Annotated[str | None, typer.Option(help=ZONE_HELP)] = None,
+    event: Annotated[str | None, typer.Option(help=EVENT_HELP)] = None,
+    data_sources: Annotated[str | None, typer.Option(help=SOURCES_HELP)] = None,
+    uncertainty: Annotated[str | None, typer.Option(help=UNCERTAINTY_HELP)] = None,
 ) -> None:
     """Change text fields of a hazard; refused if someone changed it since revision --rev."""
     changes = {
@@ -365,6 +408,11 @@ def edit(
             "persons": _persons(persons),
             "phase": phase,
             "rationale": rationale,
+            "task": task,
+            "hazard_zone": zone,
+            "hazardous_event": event,
+            "data_sources": data_sources,
+            "uncertainty": uncertainty,
         }.items()
         if v is not None
     }
@@ -470,6 +518,7 @@ def import_sheet(
         typer.echo(
             f"imported {file}: {len(result.created)} created, {len(result.edited)} edited, "
             f"{len(result.restored)} restored, {len(result.unchanged)} unchanged"
+            + ("; the limits of the machine updated" if result.limits else "")
         )
 
 
@@ -581,14 +630,75 @@ def baseline_diff(
     typer.echo(f"{len(lines)} hazard(s) differ from {first} to {second or 'the working register'}")
 
 
+# --- the machine's limits ------------------------------------------------------------------
+
+
+@limits_app.command("show")
+def limits_show(
+    db: DbOption = None,
+    user: UserOption = None,
+    fmt: Annotated[Literal["text", "json"], typer.Option("--format")] = "text",
+) -> None:
+    """The limits of the machine (ISO 12100 §5.3): intended use, misuse, use, space, time."""
+    from hazards.machine import LIMIT_FIELDS, LIMIT_LABELS
+
+    with errors():
+        limits = _open(db, user).machine_limits()
+    if fmt == "json":
+        typer.echo(json.dumps(limits.model_dump(mode="json"), indent=2, ensure_ascii=False))
+        return
+    for name in LIMIT_FIELDS:
+        typer.echo(printable(f"{LIMIT_LABELS[name]}: {getattr(limits, name) or '(not written)'}"))
+
+
+@limits_app.command("edit")
+def limits_edit(
+    db: DbOption = None,
+    user: UserOption = None,
+    intended_use: Annotated[str | None, typer.Option(help="what the machine is for")] = None,
+    misuse: Annotated[str | None, typer.Option(help="reasonably foreseeable misuse")] = None,
+    use: Annotated[str | None, typer.Option(help="users, abilities, modes")] = None,
+    space: Annotated[str | None, typer.Option(help="range of movement, room needed")] = None,
+    time: Annotated[str | None, typer.Option(help="life limit, service intervals")] = None,
+) -> None:
+    """Change some of the machine's limits (engineer or admin; logged in the audit trail)."""
+    changes = {
+        k: v
+        for k, v in {
+            "intended_use": intended_use,
+            "foreseeable_misuse": misuse,
+            "use": use,
+            "space": space,
+            "time": time,
+        }.items()
+        if v is not None
+    }
+    if not changes:
+        fail(
+            "nothing to change: give --intended-use, --misuse, --use, --space or --time",
+            ExitCode.BAD_INPUT,
+        )
+    with errors():
+        limits = _open(db, user).set_machine_limits(changes)
+    missing = limits.missing()
+    typer.echo("limits saved" + (f"; still blank: {', '.join(missing)}" if missing else ""))
+
+
 # --- keys ---------------------------------------------------------------------------------
+
+
+def _own_key(service: RegisterService) -> Ed25519PrivateKey:
+    """This user's private key from this computer (its passphrase from the file or a prompt)."""
+    from hazards.signing import load_key
+
+    return load_key(service.user, _passphrase)
 
 
 @keys_app.command("create")
 def keys_create(db: DbOption = None, user: UserOption = None) -> None:
-    """Create your key pair (private key encrypted in your config folder) and register the
-    public key (your first key; an admin replaces a lost one with `keys set`)."""
-    from hazards.signing import create_key
+    """Create your key pair (private key encrypted in your config folder) and register its
+    public key with a proof of possession, as who you are to the system."""
+    from hazards.signing import create_key, load_key
 
     with errors():
         service = _open(db, user)
@@ -602,32 +712,55 @@ def keys_create(db: DbOption = None, user: UserOption = None) -> None:
                 fail("the two passphrases differ: nothing was created", ExitCode.BAD_INPUT)
         path, public = create_key(service.user, passphrase)
         try:
-            service.set_key(service.user, public)
+            service.register_key(load_key(service.user, lambda _name: passphrase))
         except Exception:
             path.unlink(missing_ok=True)  # a key the register refused is of no use
             raise
     typer.echo(f"wrote {path}; public key {public} registered for {service.user}")
 
 
-@keys_app.command("set")
-def keys_set(
+@keys_app.command("confirm")
+def keys_confirm(db: DbOption = None, user: UserOption = None) -> None:
+    """Prove that you hold the key registered for you (one set before proofs existed)."""
+    with errors():
+        service = _open(db, user)
+        registered = service.register_key(_own_key(service))
+    typer.echo(f"public key {registered.public_key} confirmed for {service.user}")
+
+
+@keys_app.command("rotate")
+def keys_rotate(db: DbOption = None, user: UserOption = None) -> None:
+    """Replace your key: a new pair, registered with the old key's signature; the old private
+    key is kept beside it as NAME.pem.old."""
+    from hazards.signing import create_key, key_path, load_key
+
+    with errors():
+        service = _open(db, user)
+        old = _own_key(service)
+        path = key_path(service.user)
+        kept = path.with_suffix(".pem.old")
+        path.replace(kept)
+        passphrase = _passphrase(service.user)
+        try:
+            _path, public = create_key(service.user, passphrase)
+            service.register_key(load_key(service.user, lambda _name: passphrase), old)
+        except Exception:
+            path.unlink(missing_ok=True)
+            kept.replace(path)  # the register still holds the old key
+            raise
+    typer.echo(f"wrote {path}; public key {public} registered for {service.user}")
+
+
+@keys_app.command("revoke")
+def keys_revoke(
     name: Annotated[str, typer.Argument(metavar="NAME")],
-    public_key: Annotated[str, typer.Argument(metavar="PUBLIC_KEY", help="base64, 32 bytes")],
     db: DbOption = None,
     user: UserOption = None,
 ) -> None:
-    """Register a user's public key (admin: replaces a lost key; the change is logged)."""
-    import base64
-    import binascii
-
-    try:
-        if len(base64.b64decode(public_key, validate=True)) != 32:
-            raise ValueError
-    except (ValueError, binascii.Error):
-        fail(f"{public_key[:60]!r}: expected base64 of 32 bytes", ExitCode.BAD_INPUT)
+    """Revoke a user's key (admin only: a lost key); they sign again after `keys create`."""
     with errors():
-        _open(db, user).set_key(name, public_key)
-    typer.echo(f"public key {public_key} registered for {name}")
+        _open(db, user).revoke_key(name)
+    typer.echo(f"the key of {name} is revoked")
 
 
 @keys_app.command("show")

@@ -13,7 +13,7 @@ from hazards.seed import EXAMPLE_NOTE
 from hazards.service import RegisterService
 from safetycase.completeness import Rationale, example_rationales, load_rationales
 from safetycase.evidence_service import EvidenceService
-from safetycase.gaps import find_gaps, pl_gaps
+from safetycase.gaps import find_gaps, pl_gaps, suspect_gaps
 from safetycase.gsn import INTENDED_USE, build_safety_case
 from safetycase.gsn_export import to_dot
 from safetycase.pack import front, sheets
@@ -82,7 +82,11 @@ def collect(
     functions = [v for _, v in verdicts]
     linked = pack_analyses(service, analyses)
     case = build_safety_case(hazards, method, evidence, service.running, functions, linked)
-    gaps = tuple(find_gaps(hazards, method, evidence, linked) + pl_gaps(functions))
+    gaps = tuple(
+        find_gaps(hazards, method, evidence, linked)
+        + suspect_gaps(register.reliance(), evidence)
+        + pl_gaps(functions)
+    )
     tables = [
         sheets.initial_sheet(hazards, method),
         sheets.residual_sheet(hazards, method),

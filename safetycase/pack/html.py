@@ -45,7 +45,7 @@ def _anchor(name: str) -> str:
     return name.lower().replace(" ", "-")
 
 
-_ID_IN_TEXT = re.compile(r"\b[A-Z]{2,}-[0-9]{3,}(?::C[0-9]+)?\b|\bSF-[A-Z]+\b")
+_ID_IN_TEXT = re.compile(r"\b[A-Z]{2,}-[0-9]{3,}(?:/C-[0-9]{4,})?\b|\bSF-[A-Z]+\b")
 
 
 def _text(text: str) -> str:

@@ -12,9 +12,15 @@ from collections.abc import Sequence
 
 from hazards.hazard import Hazard, assess
 from hazards.method import RiskMethod
-from safetycase.evidence import Evidence, control_ref
+from safetycase.evidence import Evidence
 from safetycase.gaps import Gap
-from safetycase.gsn import SafetyCase, Support, evidence_for_control, evidence_for_hazard
+from safetycase.gsn import (
+    SafetyCase,
+    Support,
+    control_goal_id,
+    evidence_for_control,
+    evidence_for_hazard,
+)
 from safetycase.pack.model import Cell, Table
 
 
@@ -76,9 +82,9 @@ def initial_sheet(hazards: Sequence[Hazard], method: RiskMethod) -> Table:
 
 def _measures(hazard: Hazard) -> str:
     return "; ".join(
-        f"{control_ref(hazard.id, i)} [{c.step.value}] {c.description}"
+        f"{c.id} [{c.step.value}] {c.description}"
         + (f" ({c.safety_function})" if c.safety_function else "")
-        for i, c in enumerate(hazard.controls, start=1)
+        for c in hazard.controls
     )
 
 
@@ -142,10 +148,10 @@ def trace_sheet(hazards: Sequence[Hazard], evidence: Sequence[Evidence], case: S
     for hazard in hazards:
         for index, control in enumerate(hazard.controls, start=1):
             records = evidence_for_control(hazard, index, control, evidence)
-            goal = case.node(f"G-{hazard.id}-C{index}")
+            goal = case.node(control_goal_id(control))
             rows.append(
                 (
-                    control_ref(hazard.id, index),
+                    control.id,
                     control.step.value,
                     control.description,
                     control.safety_function or "",

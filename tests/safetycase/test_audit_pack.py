@@ -31,7 +31,9 @@ def pack(tmp_path_factory: pytest.TempPathFactory) -> tuple[EvidenceService, Pat
     """The example register with a little evidence, exported once in all three formats."""
     root = tmp_path_factory.mktemp("pack")
     service = open_evidence(f"sqlite:///{root / 'register.db'}", "alice")
-    service.add_document("fixings inspection", document_type="inspection", controls=["HZ-011:C1"])
+    service.add_document(
+        "fixings inspection", document_type="inspection", controls=["HZ-011/C-0001"]
+    )
     export_audit(service, root / "out", ["xlsx", "html", "pdf"])
     return service, root / "out"
 
@@ -232,7 +234,7 @@ def test_html_is_one_file_with_ids_that_never_wrap(pack: tuple[EvidenceService, 
     assert "data:image/svg+xml;base64," in body
     assert 'src="http' not in body and "<link " not in body
     assert "td.id, span.nw { white-space: nowrap; }" in body
-    assert '<span class="nw">HZ-011:C1</span> [design]' in body  # ids inside running text too
+    assert '<span class="nw">HZ-011/C-0001</span> [design]' in body  # ids inside running text too
     assert '<td class="id" id="HZ-001">HZ-001</td>' in body  # the gsn2x url target
     assert re.search(r'<td class="id" id="EV-0001">EV-0001</td>', body)
     assert body.count('id="HZ-001"') == 1

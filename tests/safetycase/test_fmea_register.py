@@ -104,7 +104,7 @@ def test_reviews_and_acceptances_sign_the_revision_with_the_users_keys(sqlite_ur
         admin.add_user(name, role)
     give_key(admin)
     rita = _as(evidence, "rita")
-    give_key(rita.register, admin)
+    give_key(rita.register)
     erik = _as(evidence, "erik")
     with pytest.raises(PermissionDenied):
         _as(evidence, "olga").edit("FM-001", 1, {"severity": 8})

@@ -24,7 +24,7 @@ from hazards.errors import RegisterError
 from safetycase.analyses import configured_analyses
 from safetycase.errors import SafetyCaseError
 from safetycase.evidence_service import EvidenceService
-from safetycase.gaps import Gap, find_gaps, pl_gaps
+from safetycase.gaps import Gap, find_gaps, pl_gaps, suspect_gaps
 from safetycase.gsn import GsnNode, GsnType, SafetyCase, Support, build_safety_case
 from safetycase.sf_service import SafetyFunctionService
 
@@ -58,7 +58,7 @@ def jump_target(ref: str | None) -> tuple[str, str] | None:
         return ("evidence", ref)
     if ref.startswith("SF-"):  # a safety function's record: `riseguard sf show`, no screen yet
         return None
-    hazard = ref.split(":")[0]
+    hazard = ref.split("/")[0]
     if "-" in hazard and hazard[:1].isalpha():
         return ("hazard", hazard)
     return None
@@ -113,6 +113,7 @@ class CasePane(Vertical):
                 hazards, register.method, evidence, self.evidence.running, functions, analyses
             )
             gaps = find_gaps(hazards, register.method, evidence, analyses) + pl_gaps(functions)
+            gaps += suspect_gaps(register.reliance(), evidence)
         except (RegisterError, SafetyCaseError) as exc:
             self.app.call_from_thread(self.app.notify, str(exc), severity="error")
             return
