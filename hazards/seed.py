@@ -405,6 +405,10 @@ EXAMPLE_LIMITS = MachineLimits(
     space="EXAMPLE: a level floor with 1 m free in front and 0.5 m at the sides; the seat "
     "travels about 0.5 m up and forward",
     time="EXAMPLE: 150 cycles verified (§6.2); fixings inspected monthly; design life to be set",
+    classification="EXAMPLE: a personal care robot, physical assistant type (ISO 13482), for "
+    "daily standing-up at home or in care; not medical electrical equipment for rehabilitation "
+    "(IEC 80601-2-78), as it makes no therapeutic claim and is not used under medical "
+    "supervision; to be revisited if it is offered to clinics for rehabilitation",
 )
 
 

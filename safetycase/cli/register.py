@@ -639,7 +639,8 @@ def limits_show(
     user: UserOption = None,
     fmt: Annotated[Literal["text", "json"], typer.Option("--format")] = "text",
 ) -> None:
-    """The limits of the machine (ISO 12100 §5.3): intended use, misuse, use, space, time."""
+    """The limits of the machine (ISO 12100 §5.3): intended use, misuse, use, space, time;
+    and the medical-device classification decision."""
     from hazards.machine import LIMIT_FIELDS, LIMIT_LABELS
 
     with errors():
@@ -660,6 +661,12 @@ def limits_edit(
     use: Annotated[str | None, typer.Option(help="users, abilities, modes")] = None,
     space: Annotated[str | None, typer.Option(help="range of movement, room needed")] = None,
     time: Annotated[str | None, typer.Option(help="life limit, service intervals")] = None,
+    classification: Annotated[
+        str | None,
+        typer.Option(
+            help="medical-device classification decision: ISO 13482 or IEC 80601-2-78, why"
+        ),
+    ] = None,
 ) -> None:
     """Change some of the machine's limits (engineer or admin; logged in the audit trail)."""
     changes = {
@@ -670,12 +677,14 @@ def limits_edit(
             "use": use,
             "space": space,
             "time": time,
+            "classification": classification,
         }.items()
         if v is not None
     }
     if not changes:
         fail(
-            "nothing to change: give --intended-use, --misuse, --use, --space or --time",
+            "nothing to change: give --intended-use, --misuse, --use, --space, --time or "
+            "--classification",
             ExitCode.BAD_INPUT,
         )
     with errors():

@@ -181,6 +181,7 @@ SCOPE_ITEMS: tuple[tuple[str, str], ...] = (
     ("use", "Use limits (ISO 12100 §5.3.2)"),
     ("space", "Space limits (§5.3.3)"),
     ("time", "Time limits (§5.3.4)"),
+    ("classification", "Classification decision (ISO 13482 or IEC 80601-2-78)"),
 )
 
 

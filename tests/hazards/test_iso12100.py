@@ -14,6 +14,7 @@ from typer.testing import CliRunner, Result
 
 from hazards.errors import InvalidSheet
 from hazards.hazard import HazardDraft
+from hazards.machine import MachineLimits
 from hazards.service import init_register
 from safetycase.cli import app
 from tests.hazards.conftest import raw_engine
@@ -73,6 +74,23 @@ def test_the_machine_limits_are_edited_shown_and_under_the_chain(
     assert "hz_meta limits: the machine's limits differ from those of the audit trail" in (
         caught.stderr
     )
+
+
+def test_the_medical_device_classification_is_a_recorded_decision(
+    cli: CliRunner, sqlite_url: str
+) -> None:
+    """ISO 13482 or IEC 80601-2-78: the decision is a register item, seeded as EXAMPLE,
+    edited under the chain, and blank until written in a register of one's own."""
+    shown = _run(cli, "register", "limits", "show").stdout
+    line = next(x for x in shown.splitlines() if x.startswith("classification decision"))
+    assert "EXAMPLE" in line and "ISO 13482" in line and "IEC 80601-2-78" in line
+    decided = "IEC 80601-2-78: sold to clinics for rehabilitation under medical supervision"
+    edited = _run(cli, "register", "limits", "edit", "--classification", decided)
+    assert edited.exit_code == 0, edited.stderr
+    data = json.loads(_run(cli, "register", "limits", "show", "--format", "json").stdout)
+    assert data["classification"] == decided
+    assert _run(cli, "audit", "verify").exit_code == 0
+    assert MachineLimits().missing()[-1].startswith("classification decision")
 
 
 def test_the_fields_go_through_every_sheet_format(tmp_path: Path) -> None:
