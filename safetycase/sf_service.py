@@ -11,6 +11,7 @@ audit chain. Every event carries `state`, the digest of the stored row after it,
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from typing import Any
 
 from sqlalchemy import select
@@ -22,6 +23,7 @@ from hazards.replay import Replayed, state_digest
 from hazards.repository import canonical
 from hazards.roles import Role
 from safetycase.chain_state import Recorded, first_state_disagreement, newest_events
+from safetycase.evidence import Evidence, RecoveryDetails, VerificationDetails
 from safetycase.evidence_service import EvidenceService
 from safetycase.functional_safety.records import (
     SafetyFunctionRecord,
@@ -101,6 +103,25 @@ class StoredRecord:
         self.record, self.revision, self.updated_by, self.updated_at = record, revision, by, at
 
 
+def _against_evidence(v: SfVerdict, evidence: Sequence[Evidence], running: str) -> SfVerdict:
+    """The verdict with a problem when the function's verification (or recovery) evidence is
+    all on another software version; none at all is the controls' gap, not a PL problem."""
+    runs = [
+        e
+        for e in evidence
+        if v.id in e.safety_functions
+        and isinstance(e.details, VerificationDetails | RecoveryDetails)
+    ]
+    if not runs or any(not e.stale for e in runs):
+        return v
+    versions = ", ".join(f"{e.id} ({e.software_version})" for e in runs[:5])
+    problem = (
+        f"verification evidence only on another software version: {versions}; this code is "
+        f"{running}: run `riseguard evidence run-verification` again"
+    )
+    return v.model_copy(update={"problems": (*v.problems, problem)})
+
+
 def _stored(row: SafetyFunctionRow) -> StoredRecord:
     record = record_from_data(json.loads(row.data), f"safety function {row.id}")
     return StoredRecord(record, row.revision, row.updated_by, row.updated_at)
@@ -147,9 +168,16 @@ class SafetyFunctionService:
         raise NotFound(f"no safety function {sf_id} in this register (see `riseguard sf list`)")
 
     def verdicts(self) -> list[tuple[StoredRecord, SfVerdict]]:
-        """Every record with its PLr, PL and problems against the register's hazards now."""
+        """Every record with its PLr, PL and problems against the register's hazards now, and
+        against its verification evidence: a campaign only on another software version is a
+        problem (the DC of the logic is the monitors' measured detection, on this code)."""
         hazards = self.evidence.register.hazards()
-        return [(s, verdict(s.record, hazards)) for s in self.records()]
+        evidence = self.evidence.list_evidence()
+        running = self.evidence.running
+        return [
+            (s, _against_evidence(verdict(s.record, hazards), evidence, running))
+            for s in self.records()
+        ]
 
     def edit(self, sf_id: str, revision: int, changes: dict[str, Any]) -> StoredRecord:
         """Apply `changes` (field → JSON-ready value) to the record read at `revision`."""

@@ -12,11 +12,13 @@ from hazards.errors import PermissionDenied, StaleRevision
 from hazards.roles import Role
 from hazards.service import open_register
 from safetycase.cli import app
+from safetycase.evidence_import import import_verification
 from safetycase.evidence_service import open_evidence
 from safetycase.functional_safety.errors import FunctionalSafetyError
 from safetycase.functional_safety.levels import PerformanceLevel
 from safetycase.functional_safety.records import example_records
 from safetycase.sf_service import SafetyFunctionService
+from tests.safetycase.conftest import sf_record, verify_json
 
 runner = CliRunner()
 DC = {"fraction": 0.9, "basis": "entered", "source": "test: cross-monitoring"}
@@ -79,6 +81,27 @@ def test_an_edit_is_checked_audited_and_refused_when_stale(
     assert report.intact, report
     with pytest.raises(FunctionalSafetyError, match="response_time_ms"):
         service.edit("SF-STROKE", saved.revision, {"response_time_ms": -3})
+
+
+def test_verification_evidence_only_on_another_version_keeps_pl_from_being_shown(
+    service: SafetyFunctionService, tmp_path: Path
+) -> None:
+    """PL ≥ PLr is shown only while the function's verification evidence is on this code:
+    a campaign run on another software version (and none on this one) is a problem."""
+    saved = service.edit("SF-STROKE", 1, {"subsystems": ONE_CHANNEL_CAT3})
+    assert dict((s.record.id, v) for s, v in service.verdicts())["SF-STROKE"].meets
+    old = verify_json(tmp_path, [sf_record("SF-STROKE")], software_version="0.0.1+gdead")
+    (record_id,) = import_verification(service.evidence, old).created
+    verdict = dict((s.record.id, v) for s, v in service.verdicts())["SF-STROKE"]
+    assert not verdict.meets
+    (problem,) = verdict.problems
+    assert problem.startswith(
+        f"verification evidence only on another software version: {record_id}"
+    )
+    assert "0.0.1+gdead" in problem and service.evidence.running in problem
+    import_verification(service.evidence, verify_json(tmp_path, [sf_record("SF-STROKE")]))
+    assert dict((s.record.id, v) for s, v in service.verdicts())["SF-STROKE"].meets
+    assert saved.revision == 2
 
 
 def test_a_reviewer_may_not_edit_and_the_refusal_is_logged(sqlite_url: str) -> None:
