@@ -542,9 +542,12 @@ def _merge(old: tuple[str, ...], new: Iterable[str]) -> tuple[str, ...]:
 
 
 def open_evidence(
-    url: str | None = None, user: str | None = None, *, create: bool = True
+    url: str | None = None, user: str | None = None, *, create: bool = True, seed: bool = True
 ) -> EvidenceService:
-    """Open the register at `url` (or `RISEGUARD_DB`, or the default file) and its evidence."""
+    """Open the register at `url` (or `RISEGUARD_DB`, or the default file) and its evidence.
+
+    `seed=False` for a check that must not write (`audit verify`): the example register's
+    EXAMPLE analyses are then not seeded on this opening, so the chain is read as it is."""
     register = open_register(url, user, create=create)
     from safetycase.analyses import seed_example_analyses
 
@@ -553,5 +556,6 @@ def open_evidence(
     except OperationalError as exc:
         raise StorageError(f"{register.url}: cannot open: {exc.orig}") from None
     service = EvidenceService(register)
-    seed_example_analyses(service)  # the example register's EXAMPLE FMEA and trees, once
+    if seed:
+        seed_example_analyses(service)  # the example register's EXAMPLE FMEA and trees, once
     return service

@@ -802,7 +802,7 @@ def verify(
         anchors = [parse_head(head)] if head is not None else []
         if against is not None:
             anchors.append(read_head_file(against))
-        service = open_evidence(db, user, create=False)
+        service = open_evidence(db, user, create=False, seed=False)  # a check writes nothing
         report = service.verify()
         if not report.intact:
             fail(report.message, ExitCode.CHECK_FAILED)

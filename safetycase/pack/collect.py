@@ -71,6 +71,10 @@ def collect(
     skips the Graphviz figures."""
     options = options or PackOptions()
     register = service.register
+    # first: the example register's analyses are seeded on first read (chain events), and the
+    # head the pack names must be the one after them
+    linked = pack_analyses(service, analyses)
+    verdicts = SafetyFunctionService(service).verdicts()  # (its records are seeded likewise)
     hazards = register.hazards()
     method = register.method
     evidence = service.list_evidence()
@@ -78,9 +82,7 @@ def collect(
     audit = service.verify()
     head = register.head()
     baseline = _baseline_line(register)
-    verdicts = SafetyFunctionService(service).verdicts()
     functions = [v for _, v in verdicts]
-    linked = pack_analyses(service, analyses)
     case = build_safety_case(hazards, method, evidence, service.running, functions, linked)
     gaps = tuple(
         find_gaps(hazards, method, evidence, linked)

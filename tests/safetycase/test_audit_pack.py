@@ -108,7 +108,7 @@ def test_gsn_modules_are_legible_and_their_text_is_text(
         assert page == "a4" or figure.fault_tree or "Sn-FTA" in figure.dot, figure.name
     text = "\n".join(_pages(out))
     assert "Safety case — module G-HZ-001" in text
-    assert "G-HZ-001-C1" in text  # the drawing's text is searchable, not pixels
+    assert "G-HZ-001-C-0001" in text  # the drawing's text is searchable, not pixels
 
 
 # --- XLSX -----------------------------------------------------------------------------------
@@ -260,7 +260,10 @@ def test_front_matter_comes_from_the_method_and_signatures(
     assert reviewers and all(name in body for name in reviewers)
     for heading in ("Scope and limits of use", "Standards referenced", "ISO 13849-1:2023"):
         assert heading in body
-    assert "not recorded in the register" in body
+    # the register's limits and classification decision, as `register limits show` has them
+    limits = service.register.machine_limits()
+    assert limits.intended_use.split(",")[0] in body
+    assert limits.classification.split(",")[0] in body
 
 
 def test_another_method_fills_the_scales_and_bands(tmp_path: Path) -> None:

@@ -150,7 +150,7 @@ def test_a_register_with_awkward_cases_passes_the_gsn2x_rules(service: EvidenceS
                 controls=many,
             )
         )
-    service.add_document("guard 10 check", document_type="inspection", controls=["HZ-999:C10"])
+    service.add_document("guard 10 check", document_type="inspection", controls=["HZ-999/C-0010"])
     register.add_user("rita", Role.REVIEWER)
     rita = open_register(service.url, "rita")
     give_key(rita)
@@ -160,11 +160,11 @@ def test_a_register_with_awkward_cases_passes_the_gsn2x_rules(service: EvidenceS
     doc = yaml.safe_load(text)
     assert gsn2x_rule_violations(doc) == []
     below = doc["G-HZ-999"]["supportedBy"]
-    assert below == [f"G-HZ-999-C{i}" for i in range(1, 12)]
+    assert below == [f"G-HZ-999-C-{i:04d}" for i in range(1, 12)]
     goals = doc["S1"]["supportedBy"]
     assert goals.index("G-HZ-999") < goals.index("G-HZ-1000")
     assert goals.index("G-HZ-101") < goals.index("G-HZ-999")
-    evidence = doc["G-HZ-999-C10"]["supportedBy"]
+    evidence = doc["G-HZ-999-C-0010"]["supportedBy"]
     assert len(evidence) == 1 and doc[evidence[0]]["url"].startswith("audit-pack.html#EV-")
     assert doc["module"]["charWrap"] > 0 and doc["module"]["name"]
     hazard_text = doc["G-HZ-100"]["text"]
