@@ -1,7 +1,9 @@
 """Who the robot can serve: fit, plan and check each person, and name the first limit crossed.
 
 For each body: fit the robot (D, spacer), plan a movement (the built-in reference fitted to the
-body, or the person's own optimum), build the speed-10 pulse schedule and check strokes, speeds,
+body, or the person's own optimum inside the robot's limits, device.person.collocation, whose
+phase-1 relaxation names the binding limit of a person no run exists for), build the speed-10
+pulse schedule and check strokes, speeds,
 singularity margin (device.motion.feasibility) and thrust (device.motion.statics) at the
 person's seat load.
 Populations come from the ANSUR II extract (data/README.md) or a sweep of heights.
@@ -30,8 +32,8 @@ from device.motion.schedule import PulseSchedule, build_schedule
 from device.motion.statics import SeatLoad, thrust_profile, thrust_violations
 from device.motion.trajectory import JointTrajectory
 from device.person.body import BodyError, BodyProfile
+from device.person.collocation import CollocationSettings, Outcome, robot_optimum
 from device.person.fitting import Reason, ShankLinkMode, fit
-from device.person.optimal import OptimalSettings, optimal_trajectory
 from device.person.regressions import SweepMass, body_from_stature
 from device.person.segments import Sex
 
@@ -54,6 +56,7 @@ class Limit(StrEnum):
     SPEED = "speed"
     SINGULARITY = "singularity"
     THRUST = "thrust"
+    BALANCE = "seat-off balance"
 
 
 _FIT_LIMITS = {
@@ -87,7 +90,7 @@ class EligibilityOptions(BaseModel):
     seat_mass_kg: float = Field(default=5.0, ge=0.0)
     speed: int = Field(default=10, ge=1, le=10)
     shank_link_mode: ShankLinkMode = ShankLinkMode.STEPLESS
-    optimal: OptimalSettings = OptimalSettings()
+    collocation: CollocationSettings = CollocationSettings()
     load_model: LoadModelKind = LoadModelKind.CALIBRATED
 
 
@@ -121,7 +124,7 @@ class EligibilityResult(BaseModel):
     peak_main_load_factor: float
     peak_sub_load_factor: float
     duration_s: float
-    optimiser_success: bool | None = None
+    optimum: Outcome | None = None  # own optimum: run / infeasible (binding proved) / not converged
 
 
 def fitted_reference(body: BodyProfile) -> JointTrajectory:
@@ -171,27 +174,34 @@ def assess(
     limits = limits or ActuatorLimits()
     body = person.body
     setup = fit(body, base, options.shank_link_mode)
-    success: bool | None = None
-    if options.trajectory is TrajectoryKind.OPTIMAL:
-        result = optimal_trajectory(body, setup.geometry, limits, options.optimal)
-        trajectory = result.trajectory
-        success = result.report.success
-    else:
-        trajectory = fitted_reference(body)
+    load = SeatLoad.user_share(body.mass_kg, options.seat_share, options.seat_mass_kg)
+    physical = [i for i in setup.issues if i.physical]
+    optimum: Outcome | None = None
+    proved: tuple[Limit, str] | None = None
+    trajectory = fitted_reference(body)
+    if options.trajectory is TrajectoryKind.OPTIMAL and not physical:
+        result = robot_optimum(
+            body, setup.geometry, load, trajectory.duration_s, limits, options.collocation
+        )
+        trajectory, optimum = result.trajectory, result.report.outcome
+        if result.report.binding is not None:
+            proved = Limit(result.report.binding.value), result.report.detail
     schedule = build_schedule(trajectory, setup.geometry, limits, options.speed)
     report = check_schedule(schedule, setup.geometry, limits)
-    load = SeatLoad.user_share(body.mass_kg, options.seat_share, options.seat_mass_kg)
     peaks, over = _thrust_check(schedule, setup.geometry, load, limits, options.load_model)
     found = sorted(
         (*report.violations, *over),
         key=lambda v: (v.step, list(Limit).index(_violation_limit(v))),
     )
-    physical = [i for i in setup.issues if i.physical]
     first: Limit | None
     if physical:
         first, detail = _FIT_LIMITS[physical[0].reason], physical[0].message
+    elif proved is not None:
+        first, detail = proved
     elif found:
         first, detail = _violation_limit(found[0]), found[0].message
+        if optimum is Outcome.NOT_CONVERGED:
+            detail = f"optimiser did not converge; {detail}"
     else:
         first, detail = None, "served"
     return EligibilityResult(
@@ -211,7 +221,7 @@ def assess(
         peak_main_load_factor=peaks[0],
         peak_sub_load_factor=peaks[1],
         duration_s=schedule.duration_s,
-        optimiser_success=success,
+        optimum=optimum,
     )
 
 
@@ -379,6 +389,7 @@ RESULT_COLUMNS = (
     "peak_main_load_factor",
     "peak_sub_load_factor",
     "duration_s",
+    "optimum",
 )
 
 
@@ -408,6 +419,7 @@ def results_csv_text(results: Iterable[EligibilityResult]) -> str:
                 f"{r.peak_main_load_factor:.3f}",
                 f"{r.peak_sub_load_factor:.3f}",
                 f"{r.duration_s:.2f}",
+                "" if r.optimum is None else r.optimum.value,
             ]
         )
     return out.getvalue()

@@ -5,6 +5,7 @@ from pathlib import Path
 import pytest
 
 from device.person.body import BodyProfile
+from device.person.collocation import Outcome
 from device.person.eligibility import (
     EligibilityOptions,
     Limit,
@@ -71,9 +72,10 @@ def test_fitted_reference_scales_its_timing_with_leg_length() -> None:
 
 
 def test_the_optimal_route_plans_each_persons_own_movement() -> None:
-    opt = assess(_person(1.65, 60.0), EligibilityOptions(trajectory=TrajectoryKind.OPTIMAL))
-    assert opt.optimiser_success is True
-    assert opt.duration_s == pytest.approx(4.4, abs=0.02)
+    person = _person(1.65, 60.0)
+    opt = assess(person, EligibilityOptions(trajectory=TrajectoryKind.OPTIMAL))
+    assert opt.optimum is Outcome.RUN and opt.served
+    assert opt.duration_s == pytest.approx(fitted_reference(person.body).duration_s, abs=0.02)
 
 
 def test_parallel_and_serial_runs_agree() -> None:
