@@ -95,7 +95,14 @@ def _optimal_population(sample: list[Person]) -> tuple[list[Row], list[Eligibili
     options = EligibilityOptions(trajectory=TrajectoryKind.OPTIMAL)
     before = _load()
     t0 = time.perf_counter()
-    results = assess_population(sample, options, workers=2)
+    done = [0]
+
+    def progress(n: int) -> None:
+        done[0] += n
+        if done[0] % 500 < n:
+            print(f"  {done[0]} people in {time.perf_counter() - t0:.0f} s; {_load()}", flush=True)
+
+    results = assess_population(sample, options, workers=2, progress=progress)
     t = time.perf_counter() - t0
     counts = summarise(results)
     outcomes = Counter("fit limit" if r.optimum is None else r.optimum.value for r in results)
@@ -123,9 +130,10 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=None, help="CSV of the own-optimum run")
     parser.add_argument("--plot", type=Path, default=None, help="figure of the own-optimum run")
     args = parser.parse_args()
-    print(_load())
+    print(_load(), flush=True)
     people = read_ansur(ANSUR)
     rows = _single_optima(people)
+    print(*rows, sep="\n", flush=True)
 
     t, results = timed(lambda: assess_population(people, EligibilityOptions(), workers=1))
     served = summarise(results).get("served", 0)  # type: ignore[arg-type]

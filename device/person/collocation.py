@@ -121,7 +121,7 @@ class CollocationSettings(BaseModel):
     stroke_reserve_m: float = Field(default=0.001, ge=0.0)
     margin_reserve_deg: float = Field(default=0.5, ge=0.0)
     rate_reserve: float = Field(default=0.97, gt=0.0, le=1.0)
-    max_iterations: int = Field(default=150, ge=1)
+    max_iterations: int = Field(default=80, ge=1)
     tolerance: float = Field(default=1e-6, gt=0.0)
     slack_tolerance: float = Field(default=1e-2, gt=0.0, description="in slack units")
 
