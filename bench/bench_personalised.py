@@ -1,7 +1,8 @@
 """Benchmarks of issues 3 and 18: the robot-feasible personal optimum and ANSUR II eligibility.
 
-Run: `.venv/bin/python bench/bench_personalised.py [--optimal-people N] [--out CSV] [--plot PNG]`
-(default: all 6,068 people with their own optimum on two processes; 0 skips that part). Prints
+Run: `.venv/bin/python bench/bench_personalised.py [--optimal-people N] [--every K]
+[--population-only] [--out CSV] [--plot PNG]` (default: all 6,068 people with their own
+optimum on two processes; 0 skips that part; --every K takes every K-th person). Prints
 the machine's load average before and after, since the machine is shared.
 """
 
@@ -127,26 +128,32 @@ def main() -> None:
     """Run every benchmark and print a table."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--optimal-people", type=int, default=None, help="default: everyone")
+    parser.add_argument("--every", type=int, default=1, help="own optima for every n-th person")
+    parser.add_argument(
+        "--population-only", action="store_true", help="skip the single and reference parts"
+    )
     parser.add_argument("--out", type=Path, default=None, help="CSV of the own-optimum run")
     parser.add_argument("--plot", type=Path, default=None, help="figure of the own-optimum run")
     args = parser.parse_args()
     print(_load(), flush=True)
     people = read_ansur(ANSUR)
-    rows = _single_optima(people)
-    print(*rows, sep="\n", flush=True)
-
-    t, results = timed(lambda: assess_population(people, EligibilityOptions(), workers=1))
-    served = summarise(results).get("served", 0)  # type: ignore[arg-type]
-    rows.append(
-        (
-            f"eligibility, fitted reference, {len(people)} people (1 process)",
-            f"{t:.1f} s",
-            "< 60 s",
-            f"{served} served",
+    rows: list[Row] = []
+    if not args.population_only:
+        rows += _single_optima(people)
+        print(*rows, sep="\n", flush=True)
+        t, results = timed(lambda: assess_population(people, EligibilityOptions(), workers=1))
+        served = summarise(results).get("served", 0)  # type: ignore[arg-type]
+        rows.append(
+            (
+                f"eligibility, fitted reference, {len(people)} people (1 process)",
+                f"{t:.1f} s",
+                "< 60 s",
+                f"{served} served",
+            )
         )
-    )
 
     sample = people if args.optimal_people is None else people[: args.optimal_people]
+    sample = sample[:: args.every]
     if sample:
         more, own = _optimal_population(sample)
         rows += more
