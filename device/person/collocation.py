@@ -103,7 +103,8 @@ _RATES = frozenset({Family.SPEED, Family.THRUST})
 class Outcome(StrEnum):
     """What the solver established for one person."""
 
-    RUN = "run"  # an optimum inside every limit
+    RUN = "run"  # an optimum inside every limit and its planning reserve
+    RUN_AT_LIMITS = "run at the limits"  # no run inside the reserves; the relaxation's is a run
     INFEASIBLE = "infeasible"  # the relaxation proved a family binding
     NOT_CONVERGED = "not converged"  # neither: no verdict
 
@@ -212,7 +213,7 @@ def _axis_rows(
     speed: ca.SX,
     model: AxisLoadModel,
     curve: ThrustCurve,
-    reserve: float,
+    reserve: ca.SX,
 ) -> list[ca.SX]:
     """Rows ≤ 0 in units of the rated thrust: demand − reserve × thrust(|v|), every sign case.
 
@@ -410,12 +411,17 @@ class _Nlp:
         jac = ca.jacobian(lengths, qs)
         dl = jac @ vs
         ddl = ca.jtimes(dl, qs, vs) + jac @ acc
-        r = st.stroke_reserve_m
-        margin = limits.min_singularity_margin_rad + math.radians(st.margin_reserve_deg)
+        # The planning reserves hold for the optimum; the relaxation (elastic = 1) drops them, so
+        # its slacks measure how far the bare limits are from being met.
+        on = 1 - sc["elastic"]
+        r = on * st.stroke_reserve_m
+        margin = limits.min_singularity_margin_rad + on * math.radians(st.margin_reserve_deg)
+        speed_factor = 1 - on * (1 - st.speed_reserve)
+        rate_factor = 1 - on * (1 - st.rate_reserve)
         pulse_cap = limits.pulse_m * limits.max_pulse_freq_hz
         caps = (
-            min(limits.main.max_speed_m_s * st.speed_reserve, pulse_cap),
-            min(limits.sub.max_speed_m_s * st.speed_reserve, pulse_cap),
+            ca.fmin(limits.main.max_speed_m_s * speed_factor, pulse_cap),
+            ca.fmin(limits.sub.max_speed_m_s * speed_factor, pulse_cap),
         )
         f_main, f_sub = seat_statics(
             state, gp, sc["payload_n"], sc["seat_n"], sc["seat_com_fraction"]
@@ -429,10 +435,8 @@ class _Nlp:
         speed = ca.vertcat(dl[0] - caps[0], -dl[0] - caps[0], dl[1] - caps[1], -dl[1] - caps[1])
         singular = ca.vertcat(margin - state.knee_turn, state.knee_turn - (math.pi - margin))
         thrust = ca.vertcat(
-            *_axis_rows(
-                f_main, ddl[0], dl[0], load_model.main, limits.main.thrust, st.rate_reserve
-            ),
-            *_axis_rows(f_sub, ddl[1], dl[1], load_model.sub, limits.sub.thrust, st.rate_reserve),
+            *_axis_rows(f_main, ddl[0], dl[0], load_model.main, limits.main.thrust, rate_factor),
+            *_axis_rows(f_sub, ddl[1], dl[1], load_model.sub, limits.sub.thrust, rate_factor),
         )
         act = (f_main / max(limits.main.thrust.thrusts_n)) ** 2 + (
             f_sub / max(limits.sub.thrust.thrusts_n)
@@ -607,18 +611,15 @@ def robot_optimum(
             outcome, x, status = Outcome.INFEASIBLE, xe, status_e
             size, binding = max(over)
             unit = SLACK_UNITS[binding][1]
-            detail = (
-                f"no run exists: {binding} short by {size:.3g} {unit} at best "
-                "(phase-1 relaxation, against the limits less their planning reserves)"
-            )
+            detail = f"no run exists: {binding} short by {size:.3g} {unit} at best (relaxation)"
         elif ok_e:
             x2, ok2, status2, it2 = _solve(nlp, xe, p, elastic=False)
             iters += it2
             if ok2:
                 x, status = x2, status2
             else:
-                outcome, status = Outcome.NOT_CONVERGED, status2
-                detail = f"IPOPT: {status2} (the relaxation needs no slack)"
+                outcome, x, status = Outcome.RUN_AT_LIMITS, xe, status_e
+                detail = "run inside the limits but not their planning reserves (relaxation)"
         else:
             outcome, status = Outcome.NOT_CONVERGED, status
             detail = f"IPOPT: {status}; relaxation: {status_e}"

@@ -94,8 +94,8 @@ def test_a_user_too_tall_for_the_main_stroke_gets_it_as_the_proved_binding_limit
     _, _, result = _solve(body, _short_main_stroke(body))
     assert result.report.outcome is Outcome.INFEASIBLE
     assert result.report.binding is Family.MAIN_STROKE
-    # 20 mm short, less the 1 mm planning reserve the slack is measured against: about 21 mm
-    assert result.report.slacks[Family.MAIN_STROKE.value] == pytest.approx(21.0, abs=0.5)
+    # the relaxation drops the planning reserves: the bare stroke end is 20 mm short
+    assert result.report.slacks[Family.MAIN_STROKE.value] == pytest.approx(20.0, abs=0.5)
     others = [v for k, v in result.report.slacks.items() if k != Family.MAIN_STROKE.value]
     assert max(others) < 0.01
 
