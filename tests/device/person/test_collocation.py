@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,7 +26,9 @@ from device.person.eligibility import (
     Person,
     TrajectoryKind,
     assess,
+    assess_population,
     fitted_reference,
+    read_ansur,
 )
 from device.person.fitting import fit
 from device.person.regressions import body_from_stature
@@ -115,3 +118,18 @@ def test_a_seat_load_beyond_the_sub_actuator_is_a_proved_thrust_limit() -> None:
     _, _, result = _solve(body, share=0.6)
     assert result.report.outcome is Outcome.INFEASIBLE
     assert result.report.binding is Family.THRUST
+
+
+ANSUR = Path("/work/shared/data/ansur2-lower-limb.csv")
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not ANSUR.exists(), reason="ANSUR II extract not present")
+def test_every_ansur_person_in_a_sample_gets_a_verdict_and_runs_pass_the_checks() -> None:
+    """Every 60th ANSUR II person: a verdict for ≥ 99 %, and ≥ 98 % of the runs are served."""
+    people = read_ansur(ANSUR)[::60]
+    results = assess_population(people, EligibilityOptions(trajectory=TrajectoryKind.OPTIMAL))
+    verdicts = [r for r in results if r.optimum is not Outcome.NOT_CONVERGED]
+    assert len(verdicts) >= 0.99 * len(results)
+    runs = [r for r in results if r.optimum is Outcome.RUN]
+    assert sum(r.served for r in runs) >= 0.98 * len(runs)
