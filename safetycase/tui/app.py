@@ -26,6 +26,7 @@ from safetycase.tui.device.pane import DevicePane
 from safetycase.tui.evidence.pane import EvidencePane
 from safetycase.tui.export.pane import ExportPane
 from safetycase.tui.form import FormDialog
+from safetycase.tui.functions.pane import SafetyFunctionsPane
 from safetycase.tui.help import HelpScreen, bindings_of
 from safetycase.tui.keymap import LoadedKeymap, keymap_path, load_keymap
 from safetycase.tui.register.editor import HazardEditor
@@ -68,6 +69,9 @@ class RiseguardApp(App[None]):
         Binding("5", "show_tab('case')", "Safety case", show=False, id="screen.case"),
         Binding("6", "show_tab('export')", "Export", show=False, id="screen.export"),
         Binding("7", "show_tab('analyses')", "Analyses", show=False, id="screen.analyses"),
+        Binding(
+            "8", "show_tab('functions')", "Safety functions", show=False, id="screen.functions"
+        ),
         Binding("ctrl+q", "quit", "Quit", show=False, id="quit"),
     ]
 
@@ -103,6 +107,7 @@ class RiseguardApp(App[None]):
             ("Safety case", CasePane),
             ("Export", ExportPane),
             ("Analyses", AnalysesPane),
+            ("Safety functions", SafetyFunctionsPane),
             ("Forms", FormDialog),
             ("Help", HelpScreen),
         ]
@@ -129,6 +134,8 @@ class RiseguardApp(App[None]):
                 yield ExportPane(self.evidence, Path.cwd() / "audit-pack", id="export-pane")
             with TabPane("Analyses", id="analyses"):
                 yield AnalysesPane(self.evidence, id="analyses-pane")
+            with TabPane("Safety functions", id="functions"):
+                yield SafetyFunctionsPane(self.evidence, id="functions-pane")
         yield Footer()
 
     def on_mount(self) -> None:
@@ -190,6 +197,8 @@ class RiseguardApp(App[None]):
             self.query_one(CasePane).reload()
         elif event.pane.id == "analyses" and self.query_one(AnalysesPane).analyses is None:
             self.query_one(AnalysesPane).reload()
+        elif event.pane.id == "functions":
+            self.query_one(SafetyFunctionsPane).reload()
 
     def run_pane_action(self, tab: str, action: str) -> None:
         """Show a screen and run one of its actions (from the command palette)."""

@@ -1,0 +1,1 @@
+"""The Safety functions screen: PLr against PL achieved per SF, and the records edited."""
