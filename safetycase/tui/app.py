@@ -134,7 +134,7 @@ class RiseguardApp(App[None]):
                 yield ExportPane(self.evidence, Path.cwd() / "audit-pack", id="export-pane")
             with TabPane("Analyses", id="analyses"):
                 yield AnalysesPane(self.evidence, id="analyses-pane")
-            with TabPane("Safety functions", id="functions"):
+            with TabPane("Functions", id="functions"):
                 yield SafetyFunctionsPane(self.evidence, id="functions-pane")
         yield Footer()
 
