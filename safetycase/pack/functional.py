@@ -86,7 +86,7 @@ def sf_sheet(verdicts: Sequence[tuple[StoredRecord, SfVerdict]]) -> Table:
         band_codes=tuple(codes),
         id_columns=(0,),
         anchor_column=0,
-        widths=(7, 9, 11, 4, 3, 6, 3, 5, 28, 20, 3),
+        widths=(7, 9, 11, 5.5, 3, 6, 3, 5, 27, 19.5, 3),
     )
 
 
