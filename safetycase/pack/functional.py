@@ -86,7 +86,7 @@ def sf_sheet(verdicts: Sequence[tuple[StoredRecord, SfVerdict]]) -> Table:
         band_codes=tuple(codes),
         id_columns=(0,),
         anchor_column=0,
-        widths=(7, 9, 11, 5.5, 3, 6, 3, 5, 27, 19.5, 3),
+        widths=(7, 9, 11, 6.5, 3, 6, 3, 5, 26.5, 19, 3),
     )
 
 
