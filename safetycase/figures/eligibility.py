@@ -32,7 +32,9 @@ OUTCOME_COLOURS: dict[str, str] = {
     Limit.SPEED.value: "#f08c00",
     Limit.SINGULARITY.value: "#e8590c",
     Limit.THRUST.value: "#c92a2a",
+    Limit.BALANCE.value: "#5c940d",
 }
+"""A colour per outcome: every Limit has one (a test checks), so no person drops off a plot."""
 
 
 def _outcome(r: EligibilityResult) -> str:

@@ -179,3 +179,11 @@ def test_plan_with_a_bad_body_exits_2_and_writes_nothing(tmp_path: Path) -> None
     assert code == 2 and "tall.toml: field 'height_m'" in stderr and not out.exists()
     code, _, stderr = _invoke("plan", "--body", body, "--angles", body, "--out", out)
     assert code == 2 and "give one trajectory source" in stderr
+
+
+def test_every_first_limit_has_a_colour_in_the_eligibility_figures() -> None:
+    """A limit without a colour would leave its people off the scatter plots."""
+    from device.person.eligibility import Limit
+    from safetycase.figures.eligibility import OUTCOME_COLOURS
+
+    assert {limit.value for limit in Limit} | {"served"} == set(OUTCOME_COLOURS)
