@@ -12,7 +12,7 @@ from typing import ClassVar
 from textual import on, work
 from textual.app import App, ComposeResult
 from textual.binding import Binding, BindingType
-from textual.widgets import Footer, Header, TabbedContent, TabPane
+from textual.widgets import Header, TabbedContent, TabPane
 
 from hazards.errors import RegisterError
 from hazards.hazard import Hazard
@@ -25,6 +25,7 @@ from safetycase.tui.device.link import DeviceLink
 from safetycase.tui.device.pane import DevicePane
 from safetycase.tui.evidence.pane import EvidencePane
 from safetycase.tui.export.pane import ExportPane
+from safetycase.tui.footer import KeyFooter
 from safetycase.tui.form import FormDialog
 from safetycase.tui.help import HelpScreen, bindings_of
 from safetycase.tui.keymap import LoadedKeymap, keymap_path, load_keymap
@@ -33,6 +34,7 @@ from safetycase.tui.register.table import RegisterPane
 from safetycase.tui.review.event import EventDetail
 from safetycase.tui.review.pane import ReviewPane
 from safetycase.tui.review.sign import SignDialog
+from safetycase.tui.theme import RISEGUARD_THEME
 
 
 def open_evidence_of(service: RegisterService) -> EvidenceService:
@@ -81,6 +83,8 @@ class RiseguardApp(App[None]):
         keymap_file: Path | None = None,
     ) -> None:
         super().__init__()
+        self.register_theme(RISEGUARD_THEME)
+        self.theme = RISEGUARD_THEME.name
         self.service = service
         self.evidence = evidence or open_evidence_of(service)
         self.device = DeviceLink(socket)
@@ -129,7 +133,7 @@ class RiseguardApp(App[None]):
                 yield ExportPane(self.evidence, Path.cwd() / "audit-pack", id="export-pane")
             with TabPane("Analyses", id="analyses"):
                 yield AnalysesPane(id="analyses-pane")
-        yield Footer()
+        yield KeyFooter(compact=True)
 
     def on_mount(self) -> None:
         self.apply_keymap(self.keymap)
@@ -178,6 +182,10 @@ class RiseguardApp(App[None]):
     @on(TabbedContent.TabActivated, "#tabs")
     def _tab_activated(self, event: TabbedContent.TabActivated) -> None:
         """Read a screen's data when it is shown (the register's too, as the first tab)."""
+        # The device screen has a key for every command: its footer takes two rows.
+        footer = self.query_one(KeyFooter)
+        footer.set_class(event.pane.id == "device", "-two-rows")
+        footer.show_command_palette = event.pane.id != "device"
         if event.pane.id == "review":
             self.query_one(ReviewPane).reload()
         elif event.pane.id == "register":

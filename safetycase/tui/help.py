@@ -12,6 +12,8 @@ from textual.containers import VerticalScroll
 from textual.screen import ModalScreen
 from textual.widgets import Static
 
+from safetycase.tui.theme import FOCUS, MUTED
+
 
 def bindings_of(classes: Sequence[tuple[str, type]]) -> list[tuple[str, Binding]]:
     """The `Binding` objects (with an id) declared by each class, labelled by section."""
@@ -31,9 +33,9 @@ def key_table(classes: Sequence[tuple[str, type]], keymap: Mapping[str, str]) ->
             text.append(f"\n{section}\n", style="bold underline")
             current = section
         key = keymap.get(binding.id or "", binding.key)
-        text.append(f"  {key:<18}", style="bold cyan")
+        text.append(f"  {key:<18}", style=f"bold {FOCUS}")
         text.append(f"{binding.description or binding.action:<20}")
-        text.append(f"{binding.id}\n", style="dim")
+        text.append(f"{binding.id}\n", style=MUTED)
     return text
 
 

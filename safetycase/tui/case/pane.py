@@ -22,15 +22,16 @@ from safetycase.evidence_service import EvidenceService
 from safetycase.gaps import Gap, find_gaps, pl_gaps
 from safetycase.gsn import GsnNode, GsnType, SafetyCase, Support, build_safety_case
 from safetycase.sf_service import SafetyFunctionService
+from safetycase.tui.theme import BAD, MUTED, OK, WARN
 
 SUPPORT_STYLES: dict[Support, str] = {
-    Support.SUPPORTED: "green",
-    Support.UNSUPPORTED: "bold yellow",
-    Support.UNDEVELOPED: "bold magenta",
-    Support.FAILING: "bold white on red",
-    Support.STALE: "dim yellow",
-    Support.OPEN: "yellow",
-    Support.CONTEXT: "dim",
+    Support.SUPPORTED: OK,
+    Support.UNSUPPORTED: f"bold {WARN}",
+    Support.UNDEVELOPED: "bold #ff8cff",
+    Support.FAILING: f"bold {BAD}",
+    Support.STALE: f"italic {WARN}",
+    Support.OPEN: WARN,
+    Support.CONTEXT: MUTED,
 }
 
 
@@ -40,7 +41,7 @@ def node_label(node: GsnNode) -> Text:
     if node.type not in (GsnType.CONTEXT, GsnType.ASSUMPTION, GsnType.JUSTIFICATION):
         label.append(f"[{node.support.value}] ", style=SUPPORT_STYLES[node.support])
     else:
-        label.append(f"({node.type.value}) ", style="dim")
+        label.append(f"({node.type.value}) ", style=MUTED)
     label.append(node.text)
     return label
 

@@ -20,23 +20,26 @@ from textual.widgets import Button, Checkbox, Select, Static
 
 from safetycase.tui.device.link import DeviceLink, DeviceLinkError
 from safetycase.tui.device.readout import (
+    DescentWatch,
     axes_table,
     blackbox_text,
     conditions_text,
     faults_text,
+    link_text,
     state_text,
 )
+from safetycase.tui.theme import BAD
 
 COMMANDS: tuple[tuple[str, str], ...] = (
-    ("configure", "Configure"),
-    ("energise", "Energise"),
-    ("stand", "Stand"),
-    ("return", "Return"),
-    ("stop", "Stop"),
+    ("configure", "Configure (c)"),
+    ("energise", "Energise (g)"),
+    ("stand", "Stand (s)"),
+    ("return", "Return (b)"),
+    ("stop", "Stop (x)"),
     ("recover", "Recover (hold v)"),
-    ("reset", "Reset"),
-    ("acknowledge", "Acknowledge"),
-    ("de_energise", "De-energise"),
+    ("reset", "Reset (r)"),
+    ("acknowledge", "Acknowledge (k)"),
+    ("de_energise", "De-energise (d)"),
 )
 FOCUSABLE_COMMANDS = frozenset({"stop"})
 """Command buttons Tab and Enter may reach: only those that stop (E-STOP is always reachable)."""
@@ -60,16 +63,19 @@ class DevicePane(Horizontal):
     """State, axes, conditions, faults and black box on the left; commands on the right."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("c", "command('configure')", "Configure", show=False, id="device.configure"),
-        Binding("g", "command('energise')", "Energise", show=False, id="device.energise"),
+        # Every key in the footer (configure first: the first thing an operator needs); the
+        # short words keep all of them on one line at 80 columns.
+        Binding("c", "command('configure')", "Config", id="device.configure"),
+        Binding("g", "command('energise')", "Energise", id="device.energise"),
         Binding("s", "command('stand')", "Stand", id="device.stand"),
         Binding("b", "command('return')", "Return", id="device.return"),
         Binding("x", "command('stop')", "Stop", id="device.stop"),
         Binding("v", "command('recover')", "Recover", id="device.recover"),
         Binding("r", "command('reset')", "Reset", id="device.reset"),
-        Binding("k", "command('acknowledge')", "Ack", show=False, id="device.acknowledge"),
-        Binding("d", "command('de_energise')", "De-energise", show=False, id="device.de_energise"),
-        Binding("i", "inject", "Inject", show=False, id="device.inject"),
+        Binding("k", "command('acknowledge')", "Ack", id="device.acknowledge"),
+        Binding("d", "command('de_energise')", "De-energ", id="device.de_energise"),
+        Binding("i", "inject", "Inject", id="device.inject"),
+        Binding("l", "release_estop", "Release", id="device.release_estop"),
     ]
 
     def __init__(self, link: DeviceLink, **kwargs: Any) -> None:
@@ -79,11 +85,13 @@ class DevicePane(Horizontal):
         self.shown_seq: int | None = None
         self.shown_at = 0.0
         self.starting = False
+        self.descent = DescentWatch()
 
     def compose(self) -> ComposeResult:
         with VerticalScroll(id="device-readout"):
             yield Static("not connected", id="device-link", classes="dim")
             yield Static("", id="device-state")
+            yield Static("", id="device-warning")
             yield Static("", id="device-allowed", classes="dim")
             yield Static("", id="device-axes")
             yield Static("", id="device-conditions")
@@ -108,10 +116,12 @@ class DevicePane(Horizontal):
                 id="device-inject-kind",
                 compact=True,
             )
-            yield Button("Inject fault", id="device-inject", compact=True)
-            yield Button("Release e-stop", id="device-release", compact=True)
+            yield Button("Inject fault (i)", id="device-inject", compact=True)
+            yield Button("Release e-stop (l)", id="device-release", compact=True)
 
     def on_mount(self) -> None:
+        # Scrolled by the mouse, never focused: the focus stays on what shows it.
+        self.query_one("#device-readout", VerticalScroll).can_focus = False
         self.set_interval(0.1, self.refresh_snapshot)
 
     # --- connection --------------------------------------------------------------------
@@ -164,7 +174,7 @@ class DevicePane(Horizontal):
                     Text(
                         f"{self.link.describe()} · no new snapshot for {now - self.shown_at:.0f} s "
                         f"(snapshot {self.shown_seq}): the state shown may be out of date",
-                        style="bold red",
+                        style=f"bold {BAD}",
                     )
                 )
             return
@@ -174,9 +184,10 @@ class DevicePane(Horizontal):
         watch = "" if hello is None or hello.may_command else " · watch only (stop, estop)"
         journal = f" · {snap.journal_warning}" if snap.journal_warning else ""
         self.query_one("#device-link", Static).update(
-            f"{self.link.describe()} · #{snap.seq} · {snap.time_s:.1f} s{watch}{journal}"
+            f"{link_text(self.link.describe(), snap)}{watch}{journal}"
         )
         self.query_one("#device-state", Static).update(state_text(snap))
+        self.query_one("#device-warning", Static).update(self.descent.update(snap))
         allowed: list[str] = list(snap.allowed)
         self._set_allowed(allowed)
         self.query_one("#device-axes", Static).update(axes_table(snap))
@@ -248,7 +259,7 @@ class DevicePane(Horizontal):
         elif button_id == "device-inject":
             self.action_inject()
         elif button_id == "device-release":
-            self.send("release_estop")
+            self.action_release_estop()
         elif button_id.startswith("cmd-"):
             self.action_command(button_id.removeprefix("cmd-"))
 
@@ -259,6 +270,13 @@ class DevicePane(Horizontal):
             return
         kind = str(self.query_one("#device-inject-kind", Select).value)
         self.send("inject", kind=kind)
+
+    def action_release_estop(self) -> None:
+        """Release the simulated plant's e-stop button (a real button is released by hand)."""
+        if not self.link.connected:
+            self.app.notify("Not connected to a supervisor", severity="error")
+            return
+        self.send("release_estop")
 
     def emergency_stop(self) -> None:
         """Send the emergency stop (whatever the state: it is always allowed)."""

@@ -27,8 +27,9 @@ from safetycase.evidence_service import EvidenceService
 from safetycase.tui.evidence.plots import evidence_plot
 from safetycase.tui.form import FormDialog, FormField
 from safetycase.tui.tables import cursor_key, move_cursor_to
+from safetycase.tui.theme import BAD, MUTED, OK, WARN
 
-RESULT_STYLES = {"pass": "bold green", "fail": "bold white on red", "open": "yellow"}
+RESULT_STYLES = {"pass": f"bold {OK}", "fail": f"bold {BAD}", "open": WARN}
 # What a write or a campaign may refuse with: shown as a notification, never a crash.
 REFUSALS = (RegisterError, SafetyCaseError, ValueError)
 
@@ -114,7 +115,7 @@ class EvidencePane(Vertical):
         for r in records:
             result = Text(r.result.value, style=RESULT_STYLES.get(r.result.value, ""))
             if r.stale:
-                result = Text("stale", style="dim")
+                result = Text("stale", style=MUTED)
             table.add_row(r.id, r.kind.value, result, r.title, key=r.id)
         move_cursor_to(table, self.focus_on or (keep.id if keep is not None else None))
         self.focus_on = None
@@ -130,7 +131,7 @@ class EvidencePane(Vertical):
         record = self.selected()
         plot = self.query_one("#evidence-plot", Static)
         if record is None:
-            plot.update(Text("no evidence yet: log a cycle or run a campaign", style="dim"))
+            plot.update(Text("no evidence yet: log a cycle or run a campaign", style=MUTED))
             return
         width = plot.size.width or max(40, self.size.width - 2)
         height = plot.size.height or 10

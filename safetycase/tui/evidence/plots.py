@@ -13,6 +13,7 @@ import plotext as plt
 from rich.text import Text
 
 from safetycase.evidence import DurabilityDetails, Evidence, TemperatureDetails
+from safetycase.tui.theme import MUTED
 
 BACKGROUND = re.compile(r"\x1b\[48;[0-9;]*m")
 """plotext's background colour codes: dropped so the plot takes the screen's background."""
@@ -65,7 +66,7 @@ def evidence_plot(record: Evidence, width: int, height: int) -> Text:
         if all(r.drivers_c for r in d.readings):
             series.append(("hottest driver", xs, [max(r.drivers_c) for r in d.readings], "left"))
         if not series:
-            return Text(f"{record.id}: {record.summary()}", style="dim")
+            return Text(f"{record.id}: {record.summary()}", style=MUTED)
         title = f"{record.id} temperatures °C (limit {d.limit_c:g})"
         return line_plot(title, "cycle", series, width, height)
-    return Text(f"{record.id} {record.kind.value}: {record.summary()}", style="dim")
+    return Text(f"{record.id} {record.kind.value}: {record.summary()}", style=MUTED)

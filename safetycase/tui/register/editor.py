@@ -32,6 +32,7 @@ from hazards.hazard import (
 from hazards.method import MethodError, RiskMethod
 from hazards.service import RegisterService
 from safetycase.tui.bands import score_text
+from safetycase.tui.theme import MUTED, WARN
 
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -45,16 +46,16 @@ def formula_text(method: RiskMethod, scores: dict[str, int]) -> str:
 def estimate_line(method: RiskMethod, scores: dict[str, int], what: str) -> Text:
     """`R = 3 × (3 + 3 + 3) = 27 intolerable`, or the method's reason it cannot be scored."""
     if not scores:
-        return Text(f"{what}: no estimate", style="dim")
+        return Text(f"{what}: no estimate", style=MUTED)
     try:
         score = method.score(scores, what)
     except MethodError as exc:
-        return Text(str(exc), style="yellow")
+        return Text(str(exc), style=WARN)
     line = Text(f"{what}: R = {formula_text(method, scores)} = ")
     line.append_text(score_text(method, score))
     band = method.band(score.band)
     if band.requirement:
-        line.append(f" — {band.requirement}", style="dim")
+        line.append(f" — {band.requirement}", style=MUTED)
     return line
 
 
@@ -177,6 +178,9 @@ class HazardEditor(ModalScreen[Hazard | None]):
                 yield Button("Cancel (esc)", id="editor-cancel", compact=True)
 
     def on_mount(self) -> None:
+        # Scrolled by moving between fields (each scrolls into view), never focused itself:
+        # focus lands only on something that shows it.
+        self.query_one("#editor", VerticalScroll).can_focus = False
         self._show_controls()
         self.recompute()
         # The title first: a new hazard's ID is offered (the next free one) and can be changed.

@@ -13,6 +13,7 @@ from textual.widgets import Button, Select, Static
 from hazards.service import RegisterService
 from safetycase.tui.app import RiseguardApp
 from supervisor.chart_names import EventId, StateId
+from tests.safetycase.tui.contrast import TEXT_MIN, cells, check_focus, text_below
 from tests.safetycase.tui.pilot import notifications, settle, until
 
 pytestmark = pytest.mark.timeout(90)
@@ -248,3 +249,77 @@ async def test_enter_never_starts_a_motion_from_whatever_has_focus(
     assert state(app) == StateId.SEAT  # nothing started
     await pilot.click("#cmd-stand")  # a deliberate click still works
     await until(pilot, lambda: state(app) == StateId.STAND)
+
+
+async def test_the_footer_shows_every_command_key_and_the_readouts_say_what_they_are(
+    device: tuple[RiseguardApp, Pilot[None]],
+) -> None:
+    """Issue 19: the footer showed only `s b x r`; the readout `#430 · 21.4 s` had no labels,
+    `sync error -0.00 mm` a minus, deadline misses no explanation."""
+    app, pilot = device
+    await settle(pilot)
+    footer = "\n".join("".join(c.char for c in row) for row in cells(app)[-2:])
+    for key, word in (
+        ("c", "Config"),
+        ("g", "Energise"),
+        ("s", "Stand"),
+        ("b", "Return"),
+        ("x", "Stop"),
+        ("v", "Recover"),
+        ("r", "Reset"),
+        ("k", "Ack"),
+        ("d", "De-energ"),
+        ("i", "Inject"),
+        ("l", "Release"),
+        ("^e", "E-STOP"),
+    ):
+        assert f"{key} {word}" in footer, (key, footer)
+    link = shown(app, "#device-link")
+    assert "tick " in link and "drive time " in link, link
+    assert "(ticks over 10 ms)" in shown(app, "#device-state")
+    assert "-0.00" not in shown(app, "#device-conditions")
+
+
+async def test_release_e_stop_has_its_key(device: tuple[RiseguardApp, Pilot[None]]) -> None:
+    app, pilot = device
+    await pilot.press("c")
+    await until(pilot, lambda: state(app) == StateId.CONFIGURED)
+    app.query_one("#device-inject-kind", Select).value = "estop"
+    await pilot.press("i")
+    await until(pilot, lambda: "e-stop button pressed" in shown(app, "#device-conditions"))
+    await pilot.press("l")
+    await until(pilot, lambda: "e-stop button released" in shown(app, "#device-conditions"))
+
+
+async def test_a_sinking_seat_is_warned_about(device: tuple[RiseguardApp, Pilot[None]]) -> None:
+    """Issue 19: nothing said the seat was going down after the power went (gravity descent)."""
+    app, pilot = device
+    await pilot.press("c")
+    await until(pilot, lambda: state(app) == StateId.CONFIGURED)
+    await pilot.press("g")
+    await until(pilot, lambda: state(app) == StateId.SEAT, 20)
+    await until(pilot, lambda: not app.query_one("#cmd-stand", Button).disabled)
+    await pilot.press("s")
+    await until(pilot, lambda: state(app) == StateId.STAND, 20)
+    await pilot.pause(1.0)  # up off the seat
+    assert "SINKING" not in shown(app, "#device-warning")
+    app.query_one("#device-inject-kind", Select).value = "power_loss"
+    await pilot.press("i")
+    await until(pilot, lambda: "SEAT SINKING" in shown(app, "#device-warning"), 20)
+    assert "mm/s down" in shown(app, "#device-warning")
+
+
+async def test_the_device_screen_reads_at_4_5_to_1_and_shows_its_focus(
+    device: tuple[RiseguardApp, Pilot[None]],
+) -> None:
+    app, pilot = device
+    await pilot.press("c")
+    await until(pilot, lambda: state(app) == StateId.CONFIGURED)
+    await settle(pilot)
+    assert not text_below(app, TEXT_MIN)
+    problems = [
+        problem
+        for widget in list(app.screen.focus_chain)
+        if widget.region.area and (problem := await check_focus(app, pilot, widget))
+    ]
+    assert not problems, problems
