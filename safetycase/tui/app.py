@@ -12,7 +12,7 @@ from typing import ClassVar
 from textual import on, work
 from textual.app import App, ComposeResult
 from textual.binding import Binding, BindingType
-from textual.widgets import Header, TabbedContent, TabPane
+from textual.widgets import Header, TabbedContent, TabPane, Tabs
 
 from hazards.errors import RegisterError
 from hazards.hazard import Hazard
@@ -136,7 +136,12 @@ class RiseguardApp(App[None]):
         yield KeyFooter(compact=True)
 
     def on_mount(self) -> None:
+        self._toasts_shown = 0
+        self.set_interval(0.5, self._repaint_when_a_toast_goes)
         self.apply_keymap(self.keymap)
+        # The tabs are switched by 1–7 (or a click), never focused: Tab then cycles inside the
+        # screen shown, whose keys stay in the footer (the Evidence footer lost them on Tab).
+        self.query_one("#tabs", TabbedContent).query_one(Tabs).can_focus = False
         if getattr(self.service, "created", False):  # the only way but `init` to make one
             self.notify(
                 f"No register at {self.service.url}: created one seeded with the EXAMPLE "
@@ -149,6 +154,17 @@ class RiseguardApp(App[None]):
         self.query_one("#register-table").focus()
         if self.device_autostart:
             self.query_one(DevicePane).start()
+
+    def _repaint_when_a_toast_goes(self) -> None:
+        """Redraw the whole screen when a notification has timed out.
+
+        Textual removes an expired toast but redraws only what changed under it, and on a
+        screen where nothing else changes the toast stayed drawn for minutes (issue 19)."""
+        shown = len(self._notifications)
+        if shown < self._toasts_shown:
+            self.screen.refresh(repaint=True, layout=True)
+            self.refresh(repaint=True)
+        self._toasts_shown = shown
 
     def on_unmount(self) -> None:
         self.device.close()

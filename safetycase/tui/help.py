@@ -54,10 +54,11 @@ class HelpScreen(ModalScreen[None]):
 
     def compose(self) -> ComposeResult:
         with VerticalScroll(id="help", classes="dialog"):
-            yield Static("riseguard — help", classes="title")
+            yield Static("riseguard — help (↑ ↓ PgUp PgDn scroll; esc closes)", classes="title")
             yield Static(
                 "Screens are tabs: 1 Register · 2 Review · 3 Device · 4 Evidence · "
-                "5 Safety case · 6 Export (or ctrl+p, the command palette). The emergency stop "
+                "5 Safety case · 6 Export · 7 Analyses (or ctrl+p, the command palette); Tab "
+                "moves between the fields of a screen. The emergency stop "
                 "works on every screen. Refusals (a role that may not act, a rule of the risk "
                 "method, a revision changed by someone else, a command the robot's state does "
                 "not allow) are shown in the words of the register or the supervisor."

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 from textual.command import CommandPalette
+from textual.containers import VerticalScroll
 from textual.widgets import Input, Static
 
 from hazards.service import RegisterService
@@ -13,7 +14,8 @@ from safetycase.tui.app import RiseguardApp
 from safetycase.tui.help import HelpScreen
 from safetycase.tui.keymap import load_keymap
 from safetycase.tui.register.editor import HazardEditor
-from tests.safetycase.tui.pilot import notifications, settle, until
+from tests.safetycase.tui.contrast import cells, contrast, region_colours
+from tests.safetycase.tui.pilot import notifications, press_settled, settle, until
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -73,3 +75,32 @@ async def test_palette_goes_to_a_screen(admin: RegisterService) -> None:
         await pilot.pause(0.5)
         await pilot.press("enter")
         await until(pilot, lambda: app.query_one("#tabs").active == "case")  # type: ignore[attr-defined]
+
+
+async def test_the_help_has_a_scrollbar_that_can_be_seen(admin: RegisterService) -> None:
+    """Issue 19: the F1 help's list ran off the dialog with no visible scrollbar."""
+    app = RiseguardApp(admin)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await press_settled(pilot, "f1")
+        scroll = app.screen.query_one("#help", VerticalScroll)
+        assert scroll.max_scroll_y > 0 and scroll.show_vertical_scrollbar
+        bar = scroll.vertical_scrollbar.region
+        dialog_bg = app.screen.query_one("#help").styles.background
+        drawn = {bg for _, bg in region_colours(app, bar)}
+        assert len(drawn) >= 2  # a track and a thumb
+        assert all(contrast(bg, dialog_bg) >= 1.5 for bg in drawn), drawn  # the track shows
+        assert max(contrast(a, b) for a in drawn for b in drawn) >= 3.0  # the thumb on it
+        await pilot.press("pagedown")
+        await settle(pilot)
+        assert scroll.scroll_y > 0
+
+
+async def test_the_evidence_footer_keeps_its_keys_after_tab(admin: RegisterService) -> None:
+    """Issue 19: Tab moved the focus to the screen tabs, and the footer lost the screen's keys."""
+    app = RiseguardApp(admin)
+    async with app.run_test(size=(120, 36)) as pilot:
+        await press_settled(pilot, "4")
+        for _ in range(8):
+            await press_settled(pilot, "tab")
+            footer = "".join(c.char for c in cells(app)[-1])
+            assert "l Log cycle" in footer and "y Verify" in footer, (app.focused, footer)

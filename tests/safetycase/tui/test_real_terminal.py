@@ -8,6 +8,7 @@ import sys
 import time
 import uuid
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -46,14 +47,24 @@ class Tmux:
             time.sleep(0.2)
         raise AssertionError(f"{text!r} not on the screen after {timeout_s} s:\n{screen}")
 
+    def wait_gone(self, text: str, timeout_s: float) -> float:
+        """Wait until `text` is no longer on the screen; the seconds it took."""
+        start = time.monotonic()
+        while time.monotonic() - start < timeout_s:
+            if text not in self.screen():
+                return time.monotonic() - start
+            time.sleep(0.2)
+        raise AssertionError(f"{text!r} still on the screen after {timeout_s} s:\n{self.screen()}")
+
     def alive(self) -> bool:
         done = subprocess.run(["tmux", "has-session", "-t", self.name], capture_output=True)
         return done.returncode == 0
 
 
-@pytest.fixture
-def tmux(tmp_path: Path) -> Iterator[Tmux]:
-    """`riseguard --db sqlite:///TMP/x.db` in a fresh 80 × 24 tmux session (killed afterwards)."""
+@contextmanager
+def riseguard_in_tmux(tmp_path: Path, size: tuple[int, int] = (80, 24)) -> Iterator[Tmux]:
+    """`riseguard --db sqlite:///TMP/x.db` in a fresh tmux session (killed afterwards), with
+    the keymap file TMP/keymap.toml."""
     exe = Path(sys.executable).parent / "riseguard"
     name = f"riseguard-test-{uuid.uuid4().hex[:8]}"
     url = f"sqlite:///{tmp_path / 'x.db'}"
@@ -61,8 +72,9 @@ def tmux(tmp_path: Path) -> Iterator[Tmux]:
         f"RISEGUARD_KEYMAP={tmp_path / 'keymap.toml'} RISEGUARD_USER=alice "
         f"TERM=xterm-256color {exe} --db {url}"
     )
+    width, height = size
     subprocess.run(
-        ["tmux", "new-session", "-d", "-s", name, "-x", "80", "-y", "24", command],
+        ["tmux", "new-session", "-d", "-s", name, "-x", str(width), "-y", str(height), command],
         check=True,
         timeout=10,
         cwd=tmp_path,
@@ -72,6 +84,13 @@ def tmux(tmp_path: Path) -> Iterator[Tmux]:
         yield session
     finally:
         session.run("kill-session", "-t", name)
+
+
+@pytest.fixture
+def tmux(tmp_path: Path) -> Iterator[Tmux]:
+    """The program at 80 × 24 in tmux."""
+    with riseguard_in_tmux(tmp_path) as session:
+        yield session
 
 
 def test_the_main_job_opens_the_register_and_the_simulated_robot(tmux: Tmux) -> None:
@@ -115,3 +134,17 @@ def test_stop_and_hold_to_run_recover_in_a_real_terminal(tmux: Tmux) -> None:
         screen = tmux.screen()
     assert " seat   cycles" in screen, screen
     tmux.keys("C-q")
+
+
+def test_a_10_s_notification_goes_after_about_10_s_on_a_screen_that_does_not_change(
+    tmp_path: Path,
+) -> None:
+    """Issue 19: a 10 s notification stayed on a static screen for over a minute (Textual took
+    the toast away but redrew nothing under it)."""
+    (tmp_path / "keymap.toml").write_text('nonsense = "f9"\n', encoding="utf-8")
+    with riseguard_in_tmux(tmp_path, (120, 36)) as tmux:
+        tmux.wait_for("is not a binding id")  # the keymap's warning, shown for 10 s
+        tmux.wait_for("Connected to the")  # the robot's, 5 s: both go while nothing changes
+        tmux.wait_gone("Connected to the", 25.0)
+        tmux.wait_gone("is not a binding id", 25.0)
+        tmux.keys("C-q")
