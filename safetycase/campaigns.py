@@ -59,13 +59,16 @@ def run_verification(
     seed: int = 0,
     config: Path | None = None,
     links: Links = NO_LINKS,
+    progress: Progress | None = None,
 ) -> tuple[ImportSummary, dict[str, Any]]:
     """Run the supervisor's verification campaign in-process and import its records."""
     from supervisor.config import SupervisorSettings
     from supervisor.verify import run_campaign
 
     settings = SupervisorSettings.from_toml(config) if config else SupervisorSettings()
-    result: dict[str, Any] = run_campaign(runs=runs, seed=seed, settings=settings)
+    result: dict[str, Any] = run_campaign(
+        runs=runs, seed=seed, settings=settings, progress=progress
+    )
     source = f"verify --runs {runs} --seed {seed}"
     return _import_verification(service, result, source, links), result
 

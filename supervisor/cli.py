@@ -15,12 +15,13 @@ from typing import Annotated, Any, NoReturn
 import typer
 
 from device.exit_codes import ExitCode
+from supervisor.cli_format import fix_flag_help, progress_on_stderr
 
+fix_flag_help()
 app = typer.Typer(
     name="riseguard-supervisor",
     help="Runtime supervisor of the sit-to-stand robot: daemon, simulation, verification.",
     no_args_is_help=True,
-    add_completion=False,
     pretty_exceptions_enable=False,
 )
 
@@ -234,8 +235,8 @@ def verify(
         _fail(f"--runs {runs}: expected an integer ≥ 1")
     _check_sim_backend(backend)
     settings = _settings(config)
-    with using(backend):
-        result = run_campaign(runs=runs, seed=seed, settings=settings)
+    with using(backend), progress_on_stderr("verification") as report:
+        result = run_campaign(runs=runs, seed=seed, settings=settings, progress=report)
     _emit(result, out, echo=as_json)
     if not as_json:
         for rec in result["records"]:

@@ -712,17 +712,30 @@ def run_campaign(
     seed: int = 0,
     settings: SupervisorSettings | None = None,
     only: tuple[SafetyFunction, ...] | None = None,
+    progress: Callable[[int, int, str], None] | None = None,
 ) -> dict[str, Any]:
-    """Every safety function's campaign; the evidence document (schema in docs/daemon.md)."""
+    """Every safety function's campaign; the evidence document (schema in docs/daemon.md).
+
+    `progress(done, total, what)` is told after each run (the CLIs draw a bar from it)."""
     settings = settings or SupervisorSettings()
     camp = Campaign(runs, seed, settings)
     version = software_version()
     chash = settings.config_hash()
     records: list[dict[str, Any]] = []
-    for sf, (run_one, kinds) in camp.table().items():
-        if only is not None and sf not in only:
-            continue
-        outcomes = [run_one() for _ in range(runs)]
+    table = {sf: v for sf, v in camp.table().items() if only is None or sf in only}
+    total = runs * (len(table) + (1 if only is None else 0))
+    done = 0
+
+    def tell(what: str) -> None:
+        if progress is not None:
+            progress(done, total, what)
+
+    for sf, (run_one, kinds) in table.items():
+        outcomes = []
+        for _ in range(runs):
+            tell(f"{sf.value} run {len(outcomes) + 1}/{runs}")
+            outcomes.append(run_one())
+            done += 1
         states: dict[StateId, int] = {}
         detected_by: dict[str, int] = {}
         for o in outcomes:
@@ -751,11 +764,15 @@ def run_campaign(
                 "failures": [o.as_dict() for o in outcomes if not o.passed][:10],
             }
         )
+    if only is None:
+        tell("recovery after each stop")
     recovery = (
         recovery_campaign(runs=runs, rng=camp.rng, settings=settings, motion_time=camp._motion_time)
         if only is None
         else []
     )
+    done = total
+    tell("done")
     return {
         "schema": SCHEMA,
         "software_version": version,

@@ -16,6 +16,7 @@ from typer._click import exceptions as click_exceptions
 from typer.core import TyperGroup
 
 from safetycase.cli import tui
+from supervisor.cli_format import fix_flag_help
 
 if TYPE_CHECKING:  # typer ships its own click; only the annotations name it
     from typer._click.core import Command, Context
@@ -79,12 +80,12 @@ class LazyCommands(TyperGroup):
             raise
 
 
+fix_flag_help()  # a flag takes no value: no `<bool>` after it in the help
 app = typer.Typer(
     name="riseguard",
     help="Safety and risk-assessment management for the sit-to-stand assistance robot.",
     cls=LazyCommands,
     no_args_is_help=False,
-    add_completion=False,
     pretty_exceptions_enable=False,
 )
 

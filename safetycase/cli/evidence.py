@@ -61,7 +61,13 @@ def _line(e: Evidence) -> str:
 
 @evidence_app.command("list")
 def list_cmd(
-    kind: Annotated[EvidenceKind | None, typer.Option(help="only this kind")] = None,
+    kind: Annotated[
+        EvidenceKind | None,
+        typer.Option(
+            metavar="KIND",
+            help="only this kind, one of: " + ", ".join(k.value for k in EvidenceKind),
+        ),
+    ] = None,
     hazard: Annotated[str | None, typer.Option(help="only records linked to this hazard")] = None,
     sf: Annotated[str | None, typer.Option(help="only records of this safety function")] = None,
     stale: Annotated[
@@ -346,10 +352,14 @@ def run_verification_cmd(
 ) -> None:
     """Run the supervisor's verification campaign against the simulated plant and import it."""
     from safetycase.campaigns import run_verification
+    from supervisor.cli_format import progress_on_stderr
 
     with errors():  # a bad settings file is a SettingsError: exit 2
         service = open_service(db, user)
-        summary, result = run_verification(service, runs=runs, seed=seed, config=config)
+        with progress_on_stderr("verification") as report:
+            summary, result = run_verification(
+                service, runs=runs, seed=seed, config=config, progress=report
+            )
     for rec in result.get("records", []):
         typer.echo(
             f"{rec.get('safety_function', '?'):<13} {rec.get('passes')}/{rec.get('runs')} passed"

@@ -50,9 +50,14 @@ def audit(
             fail(f"--format {name}: expected xlsx, html, pdf or all", ExitCode.BAD_INPUT)
     if out.exists() and not out.is_dir():
         fail(f"--out {out}: exists and is not a folder", ExitCode.BAD_INPUT)
+    from supervisor.cli_format import progress_on_stderr
+
     with errors():
         service = open_service(db, user)
-        paths = export_audit(service, out, chosen, pdf=draw_pdf, diagram=draw_tree)
+        with progress_on_stderr("audit pack") as report_progress:
+            report_progress(0, len(chosen), "writing " + ", ".join(chosen))
+            paths = export_audit(service, out, chosen, pdf=draw_pdf, diagram=draw_tree)
+            report_progress(len(chosen), len(chosen), "written")
         report = service.verify()
     for path in paths:
         typer.echo(f"wrote {path}")

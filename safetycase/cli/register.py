@@ -55,6 +55,7 @@ keys_app = typer.Typer(help="Your Ed25519 signing key: reviews and acceptances a
 # Choices named in the help text, which wraps at words (the type column broke them mid-word).
 CATEGORY_HELP = "category, one of: " + ", ".join(c.value for c in HazardCategory)
 PHASE_HELP = "life-cycle phase, one of: " + ", ".join(p.value for p in LifecyclePhase)
+STATUS_HELP = "review status, one of: " + ", ".join(s.value for s in HazardStatus)
 STEP_HELP = "ISO 12100 step, one of: " + ", ".join(c.value for c in ControlStep)
 
 
@@ -199,7 +200,9 @@ def list_hazards(
     db: DbOption = None,
     user: UserOption = None,
     band: Annotated[str | None, typer.Option(help="final band: low, alarp or intolerable")] = None,
-    status: Annotated[HazardStatus | None, typer.Option(help="review status")] = None,
+    status: Annotated[
+        HazardStatus | None, typer.Option(metavar="STATUS", help=STATUS_HELP)
+    ] = None,
     category: Annotated[
         HazardCategory | None, typer.Option("--hazard", metavar="CATEGORY", help=CATEGORY_HELP)
     ] = None,

@@ -124,9 +124,20 @@ def test_export_audit_formats(cli: Invoke, tmp_path: Path) -> None:
     done = cli("export", "audit", "--out", str(out), "--format", "html")
     assert done.exit_code == 0, done.output
     assert (out / "audit-pack.html").is_file() and "audit trail intact" in done.stdout
+    assert "audit pack: written" in done.stderr and "elapsed" in done.stderr  # issue 19
+    assert "audit pack" not in done.stdout  # the progress is not in what a script reads
     wrong = cli("export", "audit", "--out", str(tmp_path / "other"), "--format", "docx")
     assert wrong.exit_code == 2 and "--format docx" in wrong.stderr
     assert not (tmp_path / "other").exists()
+
+
+def test_run_verification_shows_its_progress_on_stderr(cli: Invoke) -> None:
+    """Issue 19: a whole campaign ran with nothing on the screen until it ended."""
+    done = cli("evidence", "run-verification", "--runs", "1")
+    assert done.exit_code == 0, done.output
+    assert "SF-SYNC" in done.stdout and "verification" not in done.stdout
+    final = [line for line in done.stderr.splitlines() if "verification" in line][-1]
+    assert "12/12" in final and "elapsed" in final and "left" in final
 
 
 def test_plot_writes_the_evidence_figures(cli: Invoke, tmp_path: Path) -> None:

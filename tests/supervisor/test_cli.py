@@ -95,8 +95,9 @@ def test_verify_writes_evidence_keyed_by_safety_function(tmp_path: Path) -> None
     r = runner.invoke(
         app, ["verify", "--runs", "1", "--seed", "4", "--json", "--out", str(out_file)]
     )
-    doc = json.loads(r.stdout)
+    doc = json.loads(r.stdout)  # the progress bar is on stderr, stdout is the JSON alone
     assert json.loads(out_file.read_text()) == doc
+    assert "verification: done" in r.stderr and "12/12" in r.stderr  # issue 19
     assert doc["schema"] == "riseguard.verify/1"
     ids = [rec["safety_function"] for rec in doc["records"]]
     assert sorted(ids) == sorted(
