@@ -16,6 +16,7 @@ from textual.widgets import Header, TabbedContent, TabPane, Tabs
 
 from hazards.errors import RegisterError
 from hazards.hazard import Hazard
+from hazards.roles import Action
 from hazards.service import RegisterService
 from safetycase.evidence_service import EvidenceService
 from safetycase.tui.analyses.pane import AnalysesPane
@@ -34,6 +35,7 @@ from safetycase.tui.register.table import RegisterPane
 from safetycase.tui.review.event import EventDetail
 from safetycase.tui.review.pane import ReviewPane
 from safetycase.tui.review.sign import SignDialog
+from safetycase.tui.roles import EVERYTHING, Permissions
 from safetycase.tui.theme import RISEGUARD_THEME
 
 
@@ -90,6 +92,7 @@ class RiseguardApp(App[None]):
         self.device = DeviceLink(socket)
         self.device_autostart = device_autostart
         self.keymap = load_keymap(keymap_file or keymap_path(), self.binding_ids())
+        self.permissions = EVERYTHING
         self.sub_title = f"{service.user} · {service.url}"
 
     @classmethod
@@ -137,6 +140,7 @@ class RiseguardApp(App[None]):
 
     def on_mount(self) -> None:
         self._toasts_shown = 0
+        self._read_role()
         self.set_interval(0.5, self._repaint_when_a_toast_goes)
         self.apply_keymap(self.keymap)
         # The tabs are switched by 1–7 (or a click), never focused: Tab then cycles inside the
@@ -165,6 +169,21 @@ class RiseguardApp(App[None]):
             self.screen.refresh(repaint=True, layout=True)
             self.refresh(repaint=True)
         self._toasts_shown = shown
+
+    @work(thread=True, exclusive=True, group="whoami")
+    def _read_role(self) -> None:
+        """Read the user's role once, so that what they may not do is greyed from the start."""
+        try:
+            role = self.service.whoami().role
+        except RegisterError:
+            role = None
+        self.call_from_thread(self.apply_permissions, Permissions(self.service.user, role))
+
+    def apply_permissions(self, permissions: Permissions) -> None:
+        """Tell the panes what the user may do (their actions greyed, with the reason)."""
+        self.permissions = permissions
+        self.query_one(EvidencePane).apply_permissions(permissions)
+        self.query_one(ReviewPane).permissions = permissions
 
     def on_unmount(self) -> None:
         self.device.close()
@@ -232,13 +251,21 @@ class RiseguardApp(App[None]):
         self.open_editor(message.hazard)
 
     def open_editor(self, hazard: Hazard | None) -> None:
-        """Open the hazard editor; the register list reloads after a save (review when shown)."""
+        """Open the hazard editor; the register list reloads after a save (review when shown).
+
+        A new hazard needs the right to add one (else the reason, and no editor); a user who may
+        not edit sees the hazard read-only, with the reason, before typing anything."""
+        if hazard is None and not self.permissions.may(Action.ADD):
+            self.notify(
+                self.permissions.why_not(Action.ADD), title="Not allowed", severity="warning"
+            )
+            return
 
         def done(saved: Hazard | None) -> None:
             if saved is not None:
                 self.query_one(RegisterPane).reload()
 
-        self.push_screen(HazardEditor(self.service, hazard), done)
+        self.push_screen(HazardEditor(self.service, hazard, self.permissions), done)
 
     def action_new_hazard(self) -> None:
         """Write a new hazard."""

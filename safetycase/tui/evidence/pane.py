@@ -7,6 +7,7 @@ from functools import partial
 from typing import Any, ClassVar, Protocol
 
 from rich.text import Text
+from textual.content import Content
 from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
@@ -23,9 +24,10 @@ from safetycase.campaigns import (
 )
 from safetycase.errors import SafetyCaseError
 from safetycase.evidence import DurabilityDetails, Evidence, TemperatureDetails
-from safetycase.evidence_service import EvidenceService
+from safetycase.evidence_service import IMPORT, LOG, RECORD, EvidenceService
 from safetycase.tui.evidence.plots import evidence_plot
 from safetycase.tui.form import FormDialog, FormField
+from safetycase.tui.roles import EVERYTHING, Permissions
 from safetycase.tui.tables import cursor_key, move_cursor_to
 from safetycase.tui.theme import BAD, MUTED, OK, WARN
 
@@ -68,6 +70,7 @@ class EvidencePane(Vertical):
         self.records: list[Evidence] = []
         self.running = False
         self.focus_on: str | None = None
+        self.permissions = EVERYTHING
 
     def compose(self) -> ComposeResult:
         with Horizontal(classes="buttons", id="evidence-actions"):
@@ -88,6 +91,39 @@ class EvidencePane(Vertical):
 
     def on_mount(self) -> None:
         self.reload()
+
+    # --- who may do what ---------------------------------------------------------------
+
+    BUTTON_NEEDS: ClassVar[dict[str, str]] = {
+        "ev-cycle": LOG,
+        "ev-reading": LOG,
+        "ev-durability": LOG,
+        "ev-verify": IMPORT,
+    }
+    """The evidence write each button leads to (a verification campaign imports its records)."""
+
+    def apply_permissions(self, permissions: Permissions) -> None:
+        """Grey what the user may not do, with the reason on the status line and as a tooltip."""
+        self.permissions = permissions
+        reasons: list[str] = []
+        for button_id, needs in self.BUTTON_NEEDS.items():
+            button = self.query_one(f"#{button_id}", Button)
+            refused = not permissions.may_evidence(needs)
+            button.disabled = refused
+            button.tooltip = permissions.why_not_evidence(needs) if refused else None
+            if refused and permissions.why_not_evidence(needs) not in reasons:
+                reasons.append(permissions.why_not_evidence(needs))
+        if reasons and not self.running:
+            self.query_one("#evidence-status", Static).update(Content("; ".join(reasons)))
+
+    def _refused(self, needs: str) -> bool:
+        """Say at once when the user may not do what they asked (True: do nothing more)."""
+        if self.permissions.may_evidence(needs):
+            return False
+        self.app.notify(
+            self.permissions.why_not_evidence(needs), title="Not allowed", severity="warning"
+        )
+        return True
 
     def on_resize(self) -> None:
         self.call_after_refresh(self._plot)
@@ -145,6 +181,8 @@ class EvidencePane(Vertical):
 
     def action_log_cycle(self) -> None:
         """Log one durability cycle by hand (into a campaign, or a new one)."""
+        if self._refused(LOG):
+            return
         campaigns = self._of(DurabilityDetails)
         choices = (
             ("new", "a new campaign"),
@@ -198,6 +236,8 @@ class EvidencePane(Vertical):
 
     def action_log_reading(self) -> None:
         """Log one temperature reading by hand (into a log, or a new one)."""
+        if self._refused(LOG):
+            return
         logs = self._of(TemperatureDetails)
         choices = (("new", "a new log"), *((g.id, f"{g.id} {g.title[:40]}") for g in logs))
         current = self.selected()
@@ -245,6 +285,8 @@ class EvidencePane(Vertical):
 
     def action_link(self) -> None:
         """Say what the record under the cursor supports: hazards, controls, safety functions."""
+        if self._refused(RECORD):
+            return
         record = self.selected()
         if record is None:
             self.app.notify("No evidence selected", severity="warning")
@@ -287,6 +329,8 @@ class EvidencePane(Vertical):
 
     def action_run_durability(self) -> None:
         """Run a durability campaign on the simulated robot (asks for cycles, load, speed)."""
+        if self._refused(LOG):
+            return
         fields = [
             FormField("cycles", "Cycles", "10"),
             FormField("load", "Load kg", "10"),
@@ -320,7 +364,11 @@ class EvidencePane(Vertical):
         )
 
     def action_run_verification(self) -> None:
-        """Run the supervisor's verification on the simulated plant (asks for runs per function)."""
+        """Run the supervisor's verification on the simulated plant (asks for runs per function).
+
+        It ends by importing the records: a user who may not import is told before it starts."""
+        if self._refused(IMPORT):
+            return
         fields = [FormField("runs", "Runs per function", "3")]
         note = (
             "Fault injection at random times and states for every safety function, against the "

@@ -30,8 +30,10 @@ from hazards.hazard import (
     Person,
 )
 from hazards.method import MethodError, RiskMethod
+from hazards.roles import Action
 from hazards.service import RegisterService
 from safetycase.tui.bands import score_text
+from safetycase.tui.roles import EVERYTHING, Permissions
 from safetycase.tui.theme import MUTED, WARN
 
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -87,11 +89,19 @@ class HazardEditor(ModalScreen[Hazard | None]):
         Binding("escape", "cancel", "Cancel", id="editor.cancel"),
     ]
 
-    def __init__(self, service: RegisterService, hazard: Hazard | None) -> None:
+    def __init__(
+        self,
+        service: RegisterService,
+        hazard: Hazard | None,
+        permissions: Permissions = EVERYTHING,
+    ) -> None:
         super().__init__()
         self.service = service
         self.method = service.method
         self.hazard = hazard
+        action = Action.ADD if hazard is None else Action.EDIT
+        self.refusal = "" if permissions.may(action) else permissions.why_not(action)
+        """Why this user may not save (empty when they may): the editor is then read-only."""
         self.controls: list[Control] = list(hazard.controls) if hazard else []
 
     # --- layout ------------------------------------------------------------------------
@@ -128,11 +138,15 @@ class HazardEditor(ModalScreen[Hazard | None]):
                 value, id=widget_id, placeholder=placeholder, compact=True, select_on_focus=False
             )
 
+    def heading(self) -> str:
+        """The editor's first line: which hazard, at which revision and status."""
+        h = self.hazard
+        return f"Edit {h.id} (revision {h.revision}, {h.status.value})" if h else "New hazard"
+
     def compose(self) -> ComposeResult:
         h = self.hazard
-        title = f"Edit {h.id} (revision {h.revision}, {h.status.value})" if h else "New hazard"
         with VerticalScroll(id="editor"):
-            yield Static(title, id="editor-title", classes="title")
+            yield Static(self.heading(), id="editor-title", classes="title")
             if h is None:
                 yield from self._field("ID", "", "editor-id", "HZ-016")
             yield from self._field("Title", h.title if h else "", "editor-title-input")
@@ -187,6 +201,17 @@ class HazardEditor(ModalScreen[Hazard | None]):
         self.query_one("#editor-title-input").focus()
         if self.hazard is None:
             self._offer_id()
+        if self.refusal:
+            self._read_only()
+
+    def _read_only(self) -> None:
+        """Show the hazard without letting the user type what they could not save."""
+        for widget in self.query("Input, Select, TextArea, DataTable, Button"):
+            if widget.id != "editor-cancel":
+                widget.disabled = True
+        self.query_one("#editor-title", Static).update(Content(f"{self.heading()} — read-only"))
+        self._error(f"Read-only: {self.refusal}")
+        self.query_one("#editor-cancel", Button).focus()
 
     @work(thread=True, exclusive=True, group="editor-next-id")
     def _offer_id(self) -> None:
@@ -303,6 +328,9 @@ class HazardEditor(ModalScreen[Hazard | None]):
 
     def action_save(self) -> None:
         """Store the hazard (edit of this revision, or add)."""
+        if self.refusal:
+            self.app.notify(self.refusal, title="Not allowed", severity="warning", markup=False)
+            return
         data = self.content()
         if self.hazard is None:
             hazard_id = self.query_one("#editor-id", Input).value.strip()

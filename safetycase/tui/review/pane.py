@@ -15,10 +15,12 @@ from textual.widgets import DataTable, Static
 from hazards.audit import AuditEvent
 from hazards.errors import RegisterError
 from hazards.hazard import Hazard, HazardStatus, HazardSummary, SignatureMeaning
+from hazards.roles import Action
 from hazards.service import RegisterService
 from safetycase.tui.bands import band_text
 from safetycase.tui.review.event import EventDetail
 from safetycase.tui.review.sign import SignDialog
+from safetycase.tui.roles import EVERYTHING
 from safetycase.tui.tables import cursor_key, move_cursor_to
 
 
@@ -60,6 +62,7 @@ class ReviewPane(Vertical):
         self.only_pending = True
         self.shown_history: str | None = None
         self.events: list[AuditEvent] = []
+        self.permissions = EVERYTHING
 
     def compose(self) -> ComposeResult:
         yield Static("", id="review-heading", classes="summary")
@@ -178,6 +181,12 @@ class ReviewPane(Vertical):
 
     def action_sign(self, meaning: SignatureMeaning) -> None:
         """Open the sign-off dialog on the selected hazard's current revision."""
+        action = Action.ACCEPT if meaning == "accepted" else Action.REVIEW
+        if not self.permissions.may(action):  # said before the dialog, not after the comment
+            self.app.notify(
+                self.permissions.why_not(action), title="Not allowed", severity="warning"
+            )
+            return
         hazard_id = self.selected_id()
         if hazard_id is None:
             self.app.notify("No hazard selected", severity="warning")

@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import pytest
-from textual.widgets import DataTable, Input, Select, Static
+from textual.widgets import Button, DataTable, Input, Select, Static, TextArea
 
 from hazards.hazard import HazardStatus
 from hazards.service import RegisterService
 from safetycase.tui.app import RiseguardApp
 from safetycase.tui.review.event import EventDetail
+from safetycase.tui.form import FormDialog
+from safetycase.tui.register.editor import HazardEditor
 from safetycase.tui.review.sign import SignDialog
-from tests.safetycase.tui.pilot import press_settled, settle, until
+from tests.safetycase.tui.contrast import TEXT_MIN, text_below
+from tests.safetycase.tui.pilot import notifications, press_settled, settle, until
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -112,3 +115,48 @@ async def test_a_review_keeps_the_hazard_listed_until_accepted_and_the_cursor_in
         # Reviewed is not accepted: it still awaits sign-off, and the cursor stays on it.
         assert "HZ-005" in table.rows
         assert table.cursor_row == row
+
+
+async def test_a_reviewer_is_told_before_the_work_what_is_not_theirs(
+    reviewer: RegisterService,
+) -> None:
+    """Issue 19: a reviewer ran a whole verification campaign, then read "may not
+    import-evidence"; typed a rationale, then was refused at ctrl+s."""
+    app = RiseguardApp(reviewer)
+    async with app.run_test(size=(120, 36)) as pilot:
+        await settle(pilot)
+        await until(pilot, lambda: app.permissions.role is not None)
+        await press_settled(pilot, "4")
+        assert app.query_one("#ev-verify", Button).disabled
+        assert "may not import evidence" in str(app.query_one("#evidence-status").render())
+        await press_settled(pilot, "y")  # the key: refused at once, no campaign form
+        assert not isinstance(app.screen, FormDialog)
+        assert any("bob (reviewer) may not import evidence" in n for n in notifications(app))
+        await press_settled(pilot, "1", "enter")  # the editor on HZ-001: read-only
+        await until(pilot, lambda: isinstance(app.screen, HazardEditor))
+        await settle(pilot)
+        assert app.screen.query_one("#editor-rationale", TextArea).disabled
+        assert app.screen.query_one("#editor-save", Button).disabled
+        assert "may not edit" in str(app.screen.query_one("#editor-error").render())
+        await press_settled(pilot, "ctrl+s")
+        assert any("bob (reviewer) may not edit" in n for n in notifications(app))
+        await press_settled(pilot, "escape", "n")  # nor a new one
+        assert not isinstance(app.screen, HazardEditor)
+        assert any("may not add" in n for n in notifications(app))
+        assert not text_below(app, TEXT_MIN)
+
+
+async def test_an_engineer_is_told_before_signing_that_it_is_not_theirs(
+    admin: RegisterService, db_url: str
+) -> None:
+    from hazards.roles import Role
+    from hazards.service import open_register
+
+    admin.add_user("erin", Role.ENGINEER)
+    app = RiseguardApp(open_register(db_url, "erin"))
+    async with app.run_test(size=(120, 36)) as pilot:
+        await settle(pilot)
+        await until(pilot, lambda: app.permissions.role is not None)
+        await press_settled(pilot, "2", "a")
+        assert not isinstance(app.screen, SignDialog)
+        assert any("erin (engineer) may not accept" in n for n in notifications(app))
