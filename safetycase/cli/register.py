@@ -200,9 +200,7 @@ def list_hazards(
     db: DbOption = None,
     user: UserOption = None,
     band: Annotated[str | None, typer.Option(help="final band: low, alarp or intolerable")] = None,
-    status: Annotated[
-        HazardStatus | None, typer.Option(metavar="STATUS", help=STATUS_HELP)
-    ] = None,
+    status: Annotated[HazardStatus | None, typer.Option(metavar="STATUS", help=STATUS_HELP)] = None,
     category: Annotated[
         HazardCategory | None, typer.Option("--hazard", metavar="CATEGORY", help=CATEGORY_HELP)
     ] = None,

@@ -19,9 +19,10 @@ from textual.widgets.tree import TreeNode
 
 from hazards.errors import RegisterError
 from safetycase.evidence_service import EvidenceService
-from safetycase.gaps import Gap, find_gaps, pl_gaps
+from safetycase.gaps import Gap, GapKind, find_gaps, pl_gaps
 from safetycase.gsn import GsnNode, GsnType, SafetyCase, Support, build_safety_case
 from safetycase.sf_service import SafetyFunctionService
+from safetycase.tui.tables import Col, fit_columns
 from safetycase.tui.theme import BAD, MUTED, OK, WARN
 
 SUPPORT_STYLES: dict[Support, str] = {
@@ -60,6 +61,14 @@ def jump_target(ref: str | None) -> tuple[str, str] | None:
     return None
 
 
+GAP_COLUMNS = [
+    Col("kind", "Kind", max(len(k.value) for k in GapKind)),
+    Col("item", "Item", 12),
+    Col("message", "What", share=1, minimum=20),
+]
+"""The kind whole (`control-without-evidence` was cut to `control-without-eviden`)."""
+
+
 class CasePane(Vertical):
     """The argument above, the gaps below; Enter jumps to the item."""
 
@@ -89,9 +98,7 @@ class CasePane(Vertical):
         yield tree
         yield Static("Gaps (Enter jumps to the item)", classes="section", id="gaps-heading")
         table: DataTable[str] = DataTable(id="gaps-table", cursor_type="row")
-        table.add_column("Kind", key="kind", width=22)
-        table.add_column("Item", key="item", width=10)
-        table.add_column("What", key="message")
+        fit_columns(table, GAP_COLUMNS, 80)
         yield table
 
     def reload(self) -> None:
@@ -113,6 +120,10 @@ class CasePane(Vertical):
             return
         self.app.call_from_thread(self._show, case, gaps)
 
+    def on_resize(self) -> None:
+        if fit_columns(self.query_one("#gaps-table", DataTable), GAP_COLUMNS, self.size.width):
+            self._show_gaps()
+
     def _show(self, case: SafetyCase, gaps: list[Gap]) -> None:
         self.case, self.gaps = case, gaps
         counts = case.counts()
@@ -132,12 +143,15 @@ class CasePane(Vertical):
         tree.root.expand()
         for child in tree.root.children:
             child.expand()
+        self._show_gaps()
+
+    def _show_gaps(self) -> None:
         table = self.query_one("#gaps-table", DataTable)
         table.clear()
-        for i, gap in enumerate(gaps):
+        for i, gap in enumerate(self.gaps):
             table.add_row(gap.kind.value, gap.item, gap.message, key=str(i))
         self.query_one("#gaps-heading", Static).update(
-            f"Gaps: {len(gaps)} (Enter jumps to the item)"
+            f"Gaps: {len(self.gaps)} (Enter jumps to the item)"
         )
 
     def _grow(

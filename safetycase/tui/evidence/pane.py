@@ -7,11 +7,11 @@ from functools import partial
 from typing import Any, ClassVar, Protocol
 
 from rich.text import Text
-from textual.content import Content
 from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, Vertical
+from textual.content import Content
 from textual.widgets import Button, DataTable, ProgressBar, Static
 from textual.worker import get_current_worker
 

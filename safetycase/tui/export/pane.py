@@ -17,7 +17,7 @@ from safetycase.errors import SafetyCaseError
 from safetycase.evidence_service import EvidenceService
 
 FORMATS: tuple[tuple[str, str], ...] = (
-    ("xlsx", "XLSX workbook (risk sheets, trace, signatures, evidence)"),
+    ("xlsx", "XLSX workbook (risk sheets, trace, signatures)"),
     ("html", "HTML page with the safety-case diagram"),
     ("pdf", "PDF (where a renderer is installed)"),
     ("all", "all three"),

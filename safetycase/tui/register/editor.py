@@ -34,6 +34,7 @@ from hazards.roles import Action
 from hazards.service import RegisterService
 from safetycase.tui.bands import score_text
 from safetycase.tui.roles import EVERYTHING, Permissions
+from safetycase.tui.tables import Col, fit_columns
 from safetycase.tui.theme import MUTED, WARN
 
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -79,6 +80,15 @@ def enum_select(chosen: StrEnum, widget_id: str) -> Select[str]:
     """A compact choice among the values of `chosen`'s enum, `chosen` selected."""
     options = [(member.value, member.value) for member in type(chosen)]
     return Select(options, value=chosen.value, allow_blank=False, id=widget_id, compact=True)
+
+
+CONTROL_COLUMNS = [
+    Col("step", "Step", 11),
+    Col("measure", "Measure", share=3, minimum=16),
+    Col("sf", "Safety function", 15),
+    Col("verification", "Verification", share=2, minimum=12),
+]
+"""Every header whole and the verification on screen (it was pushed off by a long measure)."""
 
 
 class HazardEditor(ModalScreen[Hazard | None]):
@@ -168,7 +178,7 @@ class HazardEditor(ModalScreen[Hazard | None]):
                 "Controls (ISO 12100 order: design, safeguard, information)", classes="section"
             )
             controls: DataTable[str] = DataTable(id="editor-controls", cursor_type="row")
-            controls.add_columns("Step", "Measure", "Safety function", "Verification")
+            fit_columns(controls, CONTROL_COLUMNS, 80)
             yield controls
             with Horizontal(classes="field"):
                 yield enum_select(ControlStep.SAFEGUARD, "control-step")
@@ -252,6 +262,11 @@ class HazardEditor(ModalScreen[Hazard | None]):
         self.recompute()
 
     # --- controls ----------------------------------------------------------------------
+
+    def on_resize(self) -> None:
+        table = self.query_one("#editor-controls", DataTable)
+        if fit_columns(table, CONTROL_COLUMNS, self.size.width - 2):
+            self._show_controls()
 
     def _show_controls(self) -> None:
         table = self.query_one("#editor-controls", DataTable)

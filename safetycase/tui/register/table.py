@@ -18,7 +18,7 @@ from hazards.hazard import Hazard, HazardStatus, HazardSummary
 from hazards.repository import HazardFilter
 from hazards.service import RegisterService
 from safetycase.tui.bands import band_text
-from safetycase.tui.tables import cursor_key, move_cursor_to
+from safetycase.tui.tables import Col, cursor_key, fit_columns, move_cursor_to
 
 SORTS: dict[str, str] = {
     "id": "ID",
@@ -36,6 +36,15 @@ BAND_FILTERS = [
     ("intolerable", "intolerable"),
 ]
 STATUS_FILTERS = [("any status", ""), *[(s.value, s.value) for s in HazardStatus]]
+COLUMNS = [
+    Col("id", "ID", 6),
+    Col("title", "Title", share=4, minimum=12),
+    Col("initial", "Initial", 14),
+    Col("residual", "Residual", 14),
+    Col("status", "Status", share=1, minimum=9, maximum=17),
+    Col("sf", "SF", share=1, minimum=7, maximum=30),
+]
+"""The title takes most of the room left (it stayed 24 cells wide on a wide screen)."""
 
 
 def sort_key(column: str) -> Any:
@@ -82,12 +91,7 @@ class RegisterPane(Vertical):
             yield Select(BAND_FILTERS, value="", allow_blank=False, id="register-band")
             yield Select(STATUS_FILTERS, value="", allow_blank=False, id="register-status")
         table: DataTable[Text | str] = DataTable(id="register-table", cursor_type="row")
-        table.add_column("ID", key="id", width=6)
-        table.add_column("Title", key="title", width=24)
-        table.add_column("Initial", key="initial", width=14)
-        table.add_column("Residual", key="residual", width=14)
-        table.add_column("Status", key="status", width=9)
-        table.add_column("SF", key="sf")
+        fit_columns(table, COLUMNS, 80)
         yield table
         yield Static("", id="register-summary", classes="summary")
 
@@ -117,11 +121,17 @@ class RegisterPane(Vertical):
             return
         self.app.call_from_thread(self._show, rows)
 
-    def _show(self, rows: list[HazardSummary]) -> None:
+    def on_resize(self) -> None:
+        table = self.query_one("#register-table", DataTable)
+        keep = self.selected_id()
+        if fit_columns(table, COLUMNS, self.size.width):
+            self._show(self.rows, keep)
+
+    def _show(self, rows: list[HazardSummary], keep: str | None = None) -> None:
         method = self.service.method
         self.rows = sorted(rows, key=sort_key(self.sort_column), reverse=self.sort_reverse)
         table = self.query_one("#register-table", DataTable)
-        keep = self.selected_id()
+        keep = keep or self.selected_id()
         table.clear()
         for h in self.rows:
             table.add_row(

@@ -21,7 +21,7 @@ from safetycase.tui.bands import band_text
 from safetycase.tui.review.event import EventDetail
 from safetycase.tui.review.sign import SignDialog
 from safetycase.tui.roles import EVERYTHING
-from safetycase.tui.tables import cursor_key, move_cursor_to
+from safetycase.tui.tables import Col, cursor_key, fit_columns, move_cursor_to
 
 
 def change_summary(event: AuditEvent) -> str:
@@ -45,6 +45,17 @@ def change_summary(event: AuditEvent) -> str:
     return event.note
 
 
+COLUMNS = [
+    Col("id", "ID", 6),
+    Col("title", "Title", share=4, minimum=12),
+    Col("rev", "Rev", 3),
+    Col("status", "Status", share=1, minimum=9, maximum=17),
+    Col("final", "After controls", 14),
+    Col("by", "By", share=1, minimum=6, maximum=16),
+]
+"""The title takes the room left (`changes-requested`, the longest status, fits whole)."""
+
+
 class ReviewPane(Vertical):
     """Pending changes (or every hazard) above, the audit history of the selected one below."""
 
@@ -63,16 +74,12 @@ class ReviewPane(Vertical):
         self.shown_history: str | None = None
         self.events: list[AuditEvent] = []
         self.permissions = EVERYTHING
+        self.rows: list[HazardSummary] = []
 
     def compose(self) -> ComposeResult:
         yield Static("", id="review-heading", classes="summary")
         pending: DataTable[Text | str] = DataTable(id="review-table", cursor_type="row")
-        pending.add_column("ID", key="id", width=6)
-        pending.add_column("Title", key="title", width=26)
-        pending.add_column("Rev", key="rev", width=3)
-        pending.add_column("Status", key="status", width=10)
-        pending.add_column("After controls", key="final", width=14)
-        pending.add_column("By", key="by")
+        fit_columns(pending, COLUMNS, 80)
         yield pending
         yield Static("History", id="history-heading", classes="section")
         history: DataTable[str] = DataTable(id="history-table", cursor_type="row")
@@ -94,7 +101,13 @@ class ReviewPane(Vertical):
             return
         self.app.call_from_thread(self._show, rows)
 
+    def on_resize(self) -> None:
+        table = self.query_one("#review-table", DataTable)
+        if fit_columns(table, COLUMNS, self.size.width) and self.rows:
+            self._show(self.rows)
+
     def _show(self, rows: list[HazardSummary]) -> None:
+        self.rows = rows
         method = self.service.method
         table = self.query_one("#review-table", DataTable)
         keep, at = self.selected_id(), table.cursor_row

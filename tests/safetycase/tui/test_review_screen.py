@@ -8,9 +8,9 @@ from textual.widgets import Button, DataTable, Input, Select, Static, TextArea
 from hazards.hazard import HazardStatus
 from hazards.service import RegisterService
 from safetycase.tui.app import RiseguardApp
-from safetycase.tui.review.event import EventDetail
 from safetycase.tui.form import FormDialog
 from safetycase.tui.register.editor import HazardEditor
+from safetycase.tui.review.event import EventDetail
 from safetycase.tui.review.sign import SignDialog
 from tests.safetycase.tui.contrast import TEXT_MIN, text_below
 from tests.safetycase.tui.pilot import notifications, press_settled, settle, until
