@@ -731,7 +731,7 @@ def run_campaign(
             progress(done, total, what)
 
     for sf, (run_one, kinds) in table.items():
-        outcomes = []
+        outcomes: list[Any] = []
         for _ in range(runs):
             tell(f"{sf.value} run {len(outcomes) + 1}/{runs}")
             outcomes.append(run_one())

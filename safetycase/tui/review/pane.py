@@ -56,6 +56,16 @@ COLUMNS = [
 """The title takes the room left (`changes-requested`, the longest status, fits whole)."""
 
 
+HISTORY_COLUMNS = [
+    Col("seq", "#", 4),
+    Col("when", "When (UTC)", 19),
+    Col("who", "Who", share=1, minimum=5, maximum=12),
+    Col("action", "Action", share=1, minimum=6, maximum=10),
+    Col("rev", "Rev", 3),
+    Col("what", "What", share=4, minimum=10),
+]
+
+
 class ReviewPane(Vertical):
     """Pending changes (or every hazard) above, the audit history of the selected one below."""
 
@@ -83,7 +93,7 @@ class ReviewPane(Vertical):
         yield pending
         yield Static("History", id="history-heading", classes="section")
         history: DataTable[str] = DataTable(id="history-table", cursor_type="row")
-        history.add_columns("#", "When (UTC)", "Who", "Action", "Rev", "What")
+        fit_columns(history, HISTORY_COLUMNS, 80)
         yield history
 
     def reload(self) -> None:
@@ -105,6 +115,9 @@ class ReviewPane(Vertical):
         table = self.query_one("#review-table", DataTable)
         if fit_columns(table, COLUMNS, self.size.width) and self.rows:
             self._show(self.rows)
+        history = self.query_one("#history-table", DataTable)
+        if fit_columns(history, HISTORY_COLUMNS, self.size.width) and self.shown_history:
+            self._show_history(self.shown_history, self.events)
 
     def _show(self, rows: list[HazardSummary]) -> None:
         self.rows = rows

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 from coloraide import Color as Colour
 from rich.cells import cell_len
@@ -48,7 +49,7 @@ def _ratio(a: str, b: str) -> float:
     return float(Colour(a).contrast(Colour(b), method="wcag21"))
 
 
-def cells(app: App[object]) -> list[list[Cell]]:
+def cells(app: App[Any]) -> list[list[Cell]]:
     """Every cell of the current screen (rows of cells), with the colours it is drawn in."""
     screen = app.screen
     strips = screen._compositor.render_strips()
@@ -76,7 +77,7 @@ def cells(app: App[object]) -> list[list[Cell]]:
     return rows
 
 
-def text_below(app: App[object], minimum: float, region: Region | None = None) -> list[str]:
+def text_below(app: App[Any], minimum: float, region: Region | None = None) -> list[str]:
     """Each run of text drawn with a contrast under `minimum`, as `row N: 'text' ratio` lines
     (only inside `region` when given: a dialog, whose screen behind is dimmed on purpose)."""
     found: list[str] = []
@@ -117,7 +118,7 @@ FOCUS_MIN = 3.0
 """WCAG 2.4.13: the focus indicator's cells at 3:1 against the same cells without focus."""
 
 
-async def check_focus(app: App[None], pilot: Pilot[None], widget: Widget) -> str | None:
+async def check_focus(app: App[Any], pilot: Pilot[None], widget: Widget) -> str | None:
     """Focus `widget`, then take the focus away: the cells that changed and by how much."""
     widget.focus()
     await settle(pilot, rounds=2)
@@ -146,7 +147,7 @@ async def check_focus(app: App[None], pilot: Pilot[None], widget: Widget) -> str
     return None
 
 
-def region_colours(app: App[object], region: Region) -> list[tuple[Color, Color]]:
+def region_colours(app: App[Any], region: Region) -> list[tuple[Color, Color]]:
     """The (foreground, background) colours of each cell of a region of the screen."""
     grid = cells(app)
     out: list[tuple[Color, Color]] = []
