@@ -119,7 +119,11 @@ FOCUS_MIN = 3.0
 
 
 async def check_focus(app: App[Any], pilot: Pilot[None], widget: Widget) -> str | None:
-    """Focus `widget`, then take the focus away: the cells that changed and by how much."""
+    """Why the focus on `widget` is not plainly visible (None when it is).
+
+    The widget is focused, then the focus taken away: at least min(8, its width) of its cells
+    must change their background by 3:1 or more, and the text on it focused must read at 4.5:1.
+    """
     widget.focus()
     await settle(pilot, rounds=2)
     region = widget.region

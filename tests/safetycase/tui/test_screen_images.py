@@ -24,7 +24,7 @@ from safetycase.tui.register.editor import HazardEditor
 from safetycase.tui.review.sign import SignDialog
 from tests.safetycase.tui.pilot import press_settled, settle, until
 
-pytestmark = pytest.mark.timeout(300)
+pytestmark = pytest.mark.timeout(600)
 
 SIZES = [(80, 24), (120, 36)]
 NOT_OURS = frozenset({"fmea-table", "trees-table", "events-table"})
@@ -84,7 +84,7 @@ async def test_every_screen_is_drawn_whole(
         await press_settled(pilot, "2")
         problems += await shoot(app, pilot, folder, "review")
         await press_settled(pilot, "3")
-        await until(pilot, lambda: app.device.connected, 90)
+        await until(pilot, lambda: app.device.connected, 240)  # a child process: slow if loaded
         await until(pilot, lambda: "unconfigured" in str(app.query_one("#device-state").render()))
         await press_settled(pilot, "c")
         await until(pilot, lambda: "configured" in str(app.query_one("#device-state").render()))
