@@ -53,7 +53,7 @@ class RiseguardApp(App[None]):
     TITLE = "riseguard"
     CSS_PATH = "riseguard.tcss"
     COMMANDS = App.COMMANDS | {RiseguardCommands}
-    HORIZONTAL_BREAKPOINTS = [(0, "-narrow"), (110, "-wide")]
+    HORIZONTAL_BREAKPOINTS = [(0, "-narrow"), (110, "-wide")]  # noqa: RUF012 (App declares it)
     """Screens narrower than 110 columns lay some rows out on two (the editor's scales)."""
     TABS: ClassVar[list[tuple[str, str]]] = [
         ("register", "Register"),

@@ -51,3 +51,10 @@ def notifications(app: RiseguardApp) -> list[str]:
 
 
 NOTIFIED_ATTR = "_test_notified"
+
+
+async def press_each(pilot: Pilot[None], *keys: str) -> None:
+    """Press the keys one at a time, settling after each: a key that switches screens or opens
+    a dialog is followed by one meant for what it shows (not for what had the focus before)."""
+    for key in keys:
+        await press_settled(pilot, key)

@@ -18,7 +18,7 @@ from textual.pilot import Pilot
 from hazards.service import RegisterService
 from safetycase.tui.app import RiseguardApp
 from tests.safetycase.tui.contrast import TEXT_MIN, check_focus, text_below
-from tests.safetycase.tui.pilot import press_settled, settle, until
+from tests.safetycase.tui.pilot import press_each, press_settled, settle, until
 
 pytestmark = pytest.mark.timeout(240)
 
@@ -46,17 +46,17 @@ async def test_every_text_reads_at_4_5_to_1(running: tuple[RiseguardApp, Pilot[N
     for key in SCREENS:
         await press_settled(pilot, key)
         problems += [f"screen {key}: {p}" for p in text_below(app, TEXT_MIN)]
-    await press_settled(pilot, "1", "enter")  # the editor on HZ-001
+    await press_each(pilot, "1", "enter")  # the editor on HZ-001
     await until(pilot, lambda: type(app.screen).__name__ == "HazardEditor")
     await settle(pilot)
     problems += [f"editor: {p}" for p in text_below(app, TEXT_MIN)]
     # A dialog's own cells: the screen behind it is dimmed on purpose.
-    await press_settled(pilot, "escape", "f1")
+    await press_each(pilot, "escape", "f1")
     problems += [f"help: {p}" for p in text_below(app, TEXT_MIN, dialog(app))]
-    await press_settled(pilot, "escape", "2", "v")  # the sign-off dialog
+    await press_each(pilot, "escape", "2", "v")  # the sign-off dialog
     await until(pilot, lambda: type(app.screen).__name__ == "SignDialog")
     problems += [f"sign-off: {p}" for p in text_below(app, TEXT_MIN, dialog(app))]
-    await press_settled(pilot, "escape", "4", "l")  # the log-a-cycle form
+    await press_each(pilot, "escape", "4", "l")  # the log-a-cycle form
     await until(pilot, lambda: type(app.screen).__name__ == "FormDialog")
     problems += [f"form: {p}" for p in text_below(app, TEXT_MIN, dialog(app))]
     assert not problems, "\n".join(problems)
@@ -74,7 +74,7 @@ async def test_focus_shows_at_3_to_1_on_every_focusable_widget(
                 problem = await check_focus(app, pilot, widget)
                 if problem:
                     problems.append(f"screen {key}: {problem}")
-    await press_settled(pilot, "1", "enter")
+    await press_each(pilot, "1", "enter")
     await until(pilot, lambda: type(app.screen).__name__ == "HazardEditor")
     await settle(pilot)
     for widget in list(app.screen.focus_chain):

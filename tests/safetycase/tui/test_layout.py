@@ -13,7 +13,7 @@ from hazards.service import RegisterService
 from safetycase.tui.app import RiseguardApp
 from safetycase.tui.register.editor import HazardEditor
 from tests.safetycase.tui.contrast import cells
-from tests.safetycase.tui.pilot import press_settled, settle, until
+from tests.safetycase.tui.pilot import press_each, press_settled, settle, until
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -46,7 +46,7 @@ async def test_the_tables_use_the_width_and_keep_their_headers(
         text = screen_text(app)
         assert "Safety function" in text and "Verification" in text, text
         assert "F=3 frequent / long" in text and "A=3 difficult" in text
-        await press_settled(pilot, "escape", "5")
+        await press_each(pilot, "escape", "5")
         await until(pilot, lambda: bool(app.query_one("#gaps-table").row_count))  # type: ignore[attr-defined]
         await settle(pilot)
         assert "control-without-evidence" in screen_text(app)

@@ -13,7 +13,7 @@ from safetycase.tui.register.editor import HazardEditor
 from safetycase.tui.review.event import EventDetail
 from safetycase.tui.review.sign import SignDialog
 from tests.safetycase.tui.contrast import TEXT_MIN, text_below
-from tests.safetycase.tui.pilot import notifications, press_settled, settle, until
+from tests.safetycase.tui.pilot import notifications, press_each, press_settled, settle, until
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -132,7 +132,7 @@ async def test_a_reviewer_is_told_before_the_work_what_is_not_theirs(
         await press_settled(pilot, "y")  # the key: refused at once, no campaign form
         assert not isinstance(app.screen, FormDialog)
         assert any("bob (reviewer) may not import evidence" in n for n in notifications(app))
-        await press_settled(pilot, "1", "enter")  # the editor on HZ-001: read-only
+        await press_each(pilot, "1", "enter")  # the editor on HZ-001: read-only
         await until(pilot, lambda: isinstance(app.screen, HazardEditor))
         await settle(pilot)
         assert app.screen.query_one("#editor-rationale", TextArea).disabled
@@ -140,7 +140,7 @@ async def test_a_reviewer_is_told_before_the_work_what_is_not_theirs(
         assert "may not edit" in str(app.screen.query_one("#editor-error").render())
         await press_settled(pilot, "ctrl+s")
         assert any("bob (reviewer) may not edit" in n for n in notifications(app))
-        await press_settled(pilot, "escape", "n")  # nor a new one
+        await press_each(pilot, "escape", "n")  # nor a new one
         assert not isinstance(app.screen, HazardEditor)
         assert any("may not add" in n for n in notifications(app))
         assert not text_below(app, TEXT_MIN)
@@ -157,6 +157,6 @@ async def test_an_engineer_is_told_before_signing_that_it_is_not_theirs(
     async with app.run_test(size=(120, 36)) as pilot:
         await settle(pilot)
         await until(pilot, lambda: app.permissions.role is not None)
-        await press_settled(pilot, "2", "a")
+        await press_each(pilot, "2", "a")
         assert not isinstance(app.screen, SignDialog)
         assert any("erin (engineer) may not accept" in n for n in notifications(app))

@@ -22,7 +22,7 @@ from safetycase.tui.form import FormDialog
 from safetycase.tui.help import HelpScreen
 from safetycase.tui.register.editor import HazardEditor
 from safetycase.tui.review.sign import SignDialog
-from tests.safetycase.tui.pilot import press_settled, settle, until
+from tests.safetycase.tui.pilot import press_each, press_settled, settle, until
 
 pytestmark = pytest.mark.timeout(600)
 
@@ -99,16 +99,16 @@ async def test_every_screen_is_drawn_whole(
         await press_settled(pilot, "7")
         await until(pilot, lambda: bool(app.query_one("#fmea-table", DataTable).row_count))
         problems += await shoot(app, pilot, folder, "analyses")
-        await press_settled(pilot, "1", "enter")
+        await press_each(pilot, "1", "enter")
         await until(pilot, lambda: isinstance(app.screen, HazardEditor))
         problems += await shoot(app, pilot, folder, "hazard-editor")
-        await press_settled(pilot, "escape", "2", "v")
+        await press_each(pilot, "escape", "2", "v")
         await until(pilot, lambda: isinstance(app.screen, SignDialog))
         problems += await shoot(app, pilot, folder, "sign-off")
-        await press_settled(pilot, "escape", "4", "l")
+        await press_each(pilot, "escape", "4", "l")
         await until(pilot, lambda: isinstance(app.screen, FormDialog))
         problems += await shoot(app, pilot, folder, "log-cycle-form")
-        await press_settled(pilot, "escape", "f1")
+        await press_each(pilot, "escape", "f1")
         await until(pilot, lambda: isinstance(app.screen, HelpScreen))
         problems += await shoot(app, pilot, folder, "help")
     assert not problems, "\n".join(problems)
