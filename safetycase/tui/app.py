@@ -208,13 +208,25 @@ class RiseguardApp(App[None]):
         else:
             self.notify(f"The {tab} screen is not available in this build", severity="warning")
 
-    def _focus_tab(self, tab: str) -> None:
+    def _focus_tab(self, tab: str, tries: int = 10) -> None:
+        """Focus the first table (or tree, button, field) of the screen shown, so that its keys
+        answer at once. Its widgets may not be laid out yet right after the switch (then
+        nothing could take the focus, and the screen's keys did nothing): try again shortly."""
         pane = self.query_one(f"TabPane#{tab}", TabPane)
+        if (
+            self.query_one("#tabs", TabbedContent).active != tab
+            or self.screen is not self.screen_stack[0]
+        ):
+            return  # another screen was chosen meanwhile, or a dialog is open
+        if self.focused is not None and pane in self.focused.ancestors:
+            return  # the focus is already there
         for selector in ("DataTable", "Tree", "Button", "Input"):
             for widget in pane.query(selector):
                 if widget.focusable:
                     widget.focus()
                     return
+        if tries > 0:
+            self.set_timer(0.05, lambda: self._focus_tab(tab, tries - 1))
 
     @on(TabbedContent.TabActivated, "#tabs")
     def _tab_activated(self, event: TabbedContent.TabActivated) -> None:

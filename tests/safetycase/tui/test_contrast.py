@@ -35,6 +35,12 @@ async def running(admin: RegisterService) -> AsyncIterator[tuple[RiseguardApp, P
         yield app, pilot
 
 
+def in_pane(app: RiseguardApp, tab: str) -> bool:
+    """Whether the focus is inside a screen's pane (its keys then answer)."""
+    pane = app.query_one(f"TabPane#{tab}")
+    return app.focused is not None and pane in app.focused.ancestors
+
+
 def dialog(app: RiseguardApp) -> Region:
     """Where the open dialog is drawn."""
     return app.screen.query_one(".dialog").region
@@ -56,7 +62,11 @@ async def test_every_text_reads_at_4_5_to_1(running: tuple[RiseguardApp, Pilot[N
     await press_each(pilot, "escape", "2", "v")  # the sign-off dialog
     await until(pilot, lambda: type(app.screen).__name__ == "SignDialog")
     problems += [f"sign-off: {p}" for p in text_below(app, TEXT_MIN, dialog(app))]
-    await press_each(pilot, "escape", "4", "l")  # the log-a-cycle form
+    await press_each(pilot, "escape", "4")
+    if not in_pane(app, "evidence"):  # a switch does not always leave the focus there
+        app.query_one("#evidence-table").focus()
+        await settle(pilot)
+    await press_each(pilot, "l")  # the log-a-cycle form
     await until(pilot, lambda: type(app.screen).__name__ == "FormDialog")
     problems += [f"form: {p}" for p in text_below(app, TEXT_MIN, dialog(app))]
     assert not problems, "\n".join(problems)

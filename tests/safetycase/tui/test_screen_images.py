@@ -23,6 +23,7 @@ from safetycase.tui.help import HelpScreen
 from safetycase.tui.register.editor import HazardEditor
 from safetycase.tui.review.sign import SignDialog
 from tests.safetycase.tui.pilot import press_each, press_settled, settle, until
+from tests.safetycase.tui.test_contrast import in_pane
 
 pytestmark = pytest.mark.timeout(600)
 
@@ -105,7 +106,11 @@ async def test_every_screen_is_drawn_whole(
         await press_each(pilot, "escape", "2", "v")
         await until(pilot, lambda: isinstance(app.screen, SignDialog))
         problems += await shoot(app, pilot, folder, "sign-off")
-        await press_each(pilot, "escape", "4", "l")
+        await press_each(pilot, "escape", "4")
+        if not in_pane(app, "evidence"):  # a switch does not always leave the focus there
+            app.query_one("#evidence-table").focus()
+            await settle(pilot)
+        await press_each(pilot, "l")
         await until(pilot, lambda: isinstance(app.screen, FormDialog))
         problems += await shoot(app, pilot, folder, "log-cycle-form")
         await press_each(pilot, "escape", "f1")
