@@ -213,12 +213,10 @@ class RiseguardApp(App[None]):
         answer at once. Its widgets may not be laid out yet right after the switch (then
         nothing could take the focus, and the screen's keys did nothing): try again shortly."""
         pane = self.query_one(f"TabPane#{tab}", TabPane)
-        if (
-            self.query_one("#tabs", TabbedContent).active != tab
-            or self.screen is not self.screen_stack[0]
-        ):
-            return  # another screen was chosen meanwhile, or a dialog is open
-        if self.focused is not None and pane in self.focused.ancestors:
+        if self.query_one("#tabs", TabbedContent).active != tab:
+            return  # another screen was chosen meanwhile
+        focused = pane.screen.focused  # the main screen's, even under a dialog just opened
+        if focused is not None and pane in focused.ancestors:
             return  # the focus is already there
         for selector in ("DataTable", "Tree", "Button", "Input"):
             for widget in pane.query(selector):

@@ -121,8 +121,12 @@ class CasePane(Vertical):
         self.app.call_from_thread(self._show, case, gaps)
 
     def on_resize(self) -> None:
-        if fit_columns(self.query_one("#gaps-table", DataTable), GAP_COLUMNS, self.size.width):
+        table = self.query_one("#gaps-table", DataTable)
+        at = table.cursor_row
+        if fit_columns(table, GAP_COLUMNS, self.size.width):
             self._show_gaps()
+            if 0 <= at < table.row_count:
+                table.move_cursor(row=at)  # the same gap under the cursor after a resize
 
     def _show(self, case: SafetyCase, gaps: list[Gap]) -> None:
         self.case, self.gaps = case, gaps

@@ -265,8 +265,11 @@ class HazardEditor(ModalScreen[Hazard | None]):
 
     def on_resize(self) -> None:
         table = self.query_one("#editor-controls", DataTable)
+        at = table.cursor_row
         if fit_columns(table, CONTROL_COLUMNS, self.size.width - 2):
             self._show_controls()
+            if 0 <= at < table.row_count:
+                table.move_cursor(row=at)
 
     def _show_controls(self) -> None:
         table = self.query_one("#editor-controls", DataTable)

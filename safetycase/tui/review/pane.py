@@ -113,8 +113,10 @@ class ReviewPane(Vertical):
 
     def on_resize(self) -> None:
         table = self.query_one("#review-table", DataTable)
+        keep = self.selected_id()
         if fit_columns(table, COLUMNS, self.size.width) and self.rows:
             self._show(self.rows)
+            move_cursor_to(table, keep)  # the same hazard under the cursor after a resize
         history = self.query_one("#history-table", DataTable)
         if fit_columns(history, HISTORY_COLUMNS, self.size.width) and self.shown_history:
             self._show_history(self.shown_history, self.events)
