@@ -61,6 +61,7 @@ register_app.add_typer(limits_app, name="limits")
 # Choices named in the help text, which wraps at words (the type column broke them mid-word).
 CATEGORY_HELP = "category, one of: " + ", ".join(c.value for c in HazardCategory)
 PHASE_HELP = "life-cycle phase, one of: " + ", ".join(p.value for p in LifecyclePhase)
+STATUS_HELP = "review status, one of: " + ", ".join(s.value for s in HazardStatus)
 STEP_HELP = "ISO 12100 step, one of: " + ", ".join(c.value for c in ControlStep)
 TASK_HELP = "the task the person is doing (ISO 12100 §5.4)"
 ZONE_HELP = "the hazard zone: where on or around the machine"
@@ -227,7 +228,7 @@ def list_hazards(
     db: DbOption = None,
     user: UserOption = None,
     band: Annotated[str | None, typer.Option(help="final band: low, alarp or intolerable")] = None,
-    status: Annotated[HazardStatus | None, typer.Option(help="review status")] = None,
+    status: Annotated[HazardStatus | None, typer.Option(metavar="STATUS", help=STATUS_HELP)] = None,
     category: Annotated[
         HazardCategory | None, typer.Option("--hazard", metavar="CATEGORY", help=CATEGORY_HELP)
     ] = None,

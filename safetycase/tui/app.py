@@ -12,10 +12,11 @@ from typing import ClassVar
 from textual import on, work
 from textual.app import App, ComposeResult
 from textual.binding import Binding, BindingType
-from textual.widgets import Footer, Header, TabbedContent, TabPane
+from textual.widgets import Header, TabbedContent, TabPane, Tabs
 
 from hazards.errors import RegisterError
 from hazards.hazard import Hazard
+from hazards.roles import Action
 from hazards.service import RegisterService
 from safetycase.evidence_service import EvidenceService
 from safetycase.tui.analyses.pane import AnalysesPane
@@ -25,6 +26,7 @@ from safetycase.tui.device.link import DeviceLink
 from safetycase.tui.device.pane import DevicePane
 from safetycase.tui.evidence.pane import EvidencePane
 from safetycase.tui.export.pane import ExportPane
+from safetycase.tui.footer import KeyFooter
 from safetycase.tui.form import FormDialog
 from safetycase.tui.functions.pane import SafetyFunctionsPane
 from safetycase.tui.help import HelpScreen, bindings_of
@@ -34,6 +36,8 @@ from safetycase.tui.register.table import RegisterPane
 from safetycase.tui.review.event import EventDetail
 from safetycase.tui.review.pane import ReviewPane
 from safetycase.tui.review.sign import SignDialog
+from safetycase.tui.roles import EVERYTHING, Permissions
+from safetycase.tui.theme import RISEGUARD_THEME
 
 
 def open_evidence_of(service: RegisterService) -> EvidenceService:
@@ -50,6 +54,8 @@ class RiseguardApp(App[None]):
     TITLE = "riseguard"
     CSS_PATH = "riseguard.tcss"
     COMMANDS = App.COMMANDS | {RiseguardCommands}
+    HORIZONTAL_BREAKPOINTS = [(0, "-narrow"), (110, "-wide")]  # noqa: RUF012 (App declares it)
+    """Screens narrower than 110 columns lay some rows out on two (the editor's scales)."""
     TABS: ClassVar[list[tuple[str, str]]] = [
         ("register", "Register"),
         ("review", "Review"),
@@ -85,11 +91,14 @@ class RiseguardApp(App[None]):
         keymap_file: Path | None = None,
     ) -> None:
         super().__init__()
+        self.register_theme(RISEGUARD_THEME)
+        self.theme = RISEGUARD_THEME.name
         self.service = service
         self.evidence = evidence or open_evidence_of(service)
         self.device = DeviceLink(socket)
         self.device_autostart = device_autostart
         self.keymap = load_keymap(keymap_file or keymap_path(), self.binding_ids())
+        self.permissions = EVERYTHING
         self.sub_title = f"{service.user} · {service.url}"
 
     @classmethod
@@ -136,10 +145,16 @@ class RiseguardApp(App[None]):
                 yield AnalysesPane(self.evidence, id="analyses-pane")
             with TabPane("Functions", id="functions"):
                 yield SafetyFunctionsPane(self.evidence, id="functions-pane")
-        yield Footer()
+        yield KeyFooter(compact=True)
 
     def on_mount(self) -> None:
+        self._toasts_shown = 0
+        self._read_role()
+        self.set_interval(0.5, self._repaint_when_a_toast_goes)
         self.apply_keymap(self.keymap)
+        # The tabs are switched by 1–8 (or a click), never focused: Tab then cycles inside the
+        # screen shown, whose keys stay in the footer (the Evidence footer lost them on Tab).
+        self.query_one("#tabs", TabbedContent).query_one(Tabs).can_focus = False
         if getattr(self.service, "created", False):  # the only way but `init` to make one
             self.notify(
                 f"No register at {self.service.url}: created one seeded with the EXAMPLE "
@@ -152,6 +167,32 @@ class RiseguardApp(App[None]):
         self.query_one("#register-table").focus()
         if self.device_autostart:
             self.query_one(DevicePane).start()
+
+    def _repaint_when_a_toast_goes(self) -> None:
+        """Redraw the whole screen when a notification has timed out.
+
+        Textual removes an expired toast but redraws only what changed under it, and on a
+        screen where nothing else changes the toast stayed drawn for minutes (issue 19)."""
+        shown = len(self._notifications)
+        if shown < self._toasts_shown:
+            self.screen.refresh(repaint=True, layout=True)
+            self.refresh(repaint=True)
+        self._toasts_shown = shown
+
+    @work(thread=True, exclusive=True, group="whoami")
+    def _read_role(self) -> None:
+        """Read the user's role once, so that what they may not do is greyed from the start."""
+        try:
+            role = self.service.whoami().role
+        except RegisterError:
+            role = None
+        self.call_from_thread(self.apply_permissions, Permissions(self.service.user, role))
+
+    def apply_permissions(self, permissions: Permissions) -> None:
+        """Tell the panes what the user may do (their actions greyed, with the reason)."""
+        self.permissions = permissions
+        self.query_one(EvidencePane).apply_permissions(permissions)
+        self.query_one(ReviewPane).permissions = permissions
 
     def on_unmount(self) -> None:
         self.device.close()
@@ -174,17 +215,31 @@ class RiseguardApp(App[None]):
         else:
             self.notify(f"The {tab} screen is not available in this build", severity="warning")
 
-    def _focus_tab(self, tab: str) -> None:
+    def _focus_tab(self, tab: str, tries: int = 10) -> None:
+        """Focus the first table (or tree, button, field) of the screen shown, so that its keys
+        answer at once. Its widgets may not be laid out yet right after the switch (then
+        nothing could take the focus, and the screen's keys did nothing): try again shortly."""
         pane = self.query_one(f"TabPane#{tab}", TabPane)
+        if self.query_one("#tabs", TabbedContent).active != tab:
+            return  # another screen was chosen meanwhile
+        focused = pane.screen.focused  # the main screen's, even under a dialog just opened
+        if focused is not None and pane in focused.ancestors:
+            return  # the focus is already there
         for selector in ("DataTable", "Tree", "Button", "Input"):
             for widget in pane.query(selector):
                 if widget.focusable:
                     widget.focus()
                     return
+        if tries > 0:
+            self.set_timer(0.05, lambda: self._focus_tab(tab, tries - 1))
 
     @on(TabbedContent.TabActivated, "#tabs")
     def _tab_activated(self, event: TabbedContent.TabActivated) -> None:
         """Read a screen's data when it is shown (the register's too, as the first tab)."""
+        # The device screen has a key for every command: its footer takes two rows.
+        footer = self.query_one(KeyFooter)
+        footer.set_class(event.pane.id == "device", "-two-rows")
+        footer.show_command_palette = event.pane.id != "device"
         if event.pane.id == "review":
             self.query_one(ReviewPane).reload()
         elif event.pane.id == "register":
@@ -217,13 +272,21 @@ class RiseguardApp(App[None]):
         self.open_editor(message.hazard)
 
     def open_editor(self, hazard: Hazard | None) -> None:
-        """Open the hazard editor; the register list reloads after a save (review when shown)."""
+        """Open the hazard editor; the register list reloads after a save (review when shown).
+
+        A new hazard needs the right to add one (else the reason, and no editor); a user who may
+        not edit sees the hazard read-only, with the reason, before typing anything."""
+        if hazard is None and not self.permissions.may(Action.ADD):
+            self.notify(
+                self.permissions.why_not(Action.ADD), title="Not allowed", severity="warning"
+            )
+            return
 
         def done(saved: Hazard | None) -> None:
             if saved is not None:
                 self.query_one(RegisterPane).reload()
 
-        self.push_screen(HazardEditor(self.service, hazard), done)
+        self.push_screen(HazardEditor(self.service, hazard, self.permissions), done)
 
     def action_new_hazard(self) -> None:
         """Write a new hazard."""

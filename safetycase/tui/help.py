@@ -12,6 +12,8 @@ from textual.containers import VerticalScroll
 from textual.screen import ModalScreen
 from textual.widgets import Static
 
+from safetycase.tui.theme import FOCUS, MUTED
+
 
 def bindings_of(classes: Sequence[tuple[str, type]]) -> list[tuple[str, Binding]]:
     """The `Binding` objects (with an id) declared by each class, labelled by section."""
@@ -31,9 +33,9 @@ def key_table(classes: Sequence[tuple[str, type]], keymap: Mapping[str, str]) ->
             text.append(f"\n{section}\n", style="bold underline")
             current = section
         key = keymap.get(binding.id or "", binding.key)
-        text.append(f"  {key:<18}", style="bold cyan")
+        text.append(f"  {key:<18}", style=f"bold {FOCUS}")
         text.append(f"{binding.description or binding.action:<20}")
-        text.append(f"{binding.id}\n", style="dim")
+        text.append(f"{binding.id}\n", style=MUTED)
     return text
 
 
@@ -52,10 +54,11 @@ class HelpScreen(ModalScreen[None]):
 
     def compose(self) -> ComposeResult:
         with VerticalScroll(id="help", classes="dialog"):
-            yield Static("riseguard — help", classes="title")
+            yield Static("riseguard — help (↑ ↓ PgUp PgDn scroll; esc closes)", classes="title")
             yield Static(
                 "Screens are tabs: 1 Register · 2 Review · 3 Device · 4 Evidence · "
-                "5 Safety case · 6 Export (or ctrl+p, the command palette). The emergency stop "
+                "5 Safety case · 6 Export · 7 Analyses (or ctrl+p, the command palette); Tab "
+                "moves between the fields of a screen. The emergency stop "
                 "works on every screen. Refusals (a role that may not act, a rule of the risk "
                 "method, a revision changed by someone else, a command the robot's state does "
                 "not allow) are shown in the words of the register or the supervisor."

@@ -24,18 +24,20 @@ from hazards.errors import RegisterError
 from safetycase.analyses import configured_analyses
 from safetycase.errors import SafetyCaseError
 from safetycase.evidence_service import EvidenceService
-from safetycase.gaps import Gap, find_gaps, pl_gaps, suspect_gaps
+from safetycase.gaps import Gap, GapKind, find_gaps, pl_gaps, suspect_gaps
 from safetycase.gsn import GsnNode, GsnType, SafetyCase, Support, build_safety_case
 from safetycase.sf_service import SafetyFunctionService
+from safetycase.tui.tables import Col, fit_columns
+from safetycase.tui.theme import BAD, MUTED, OK, WARN
 
 SUPPORT_STYLES: dict[Support, str] = {
-    Support.SUPPORTED: "green",
-    Support.UNSUPPORTED: "bold yellow",
-    Support.UNDEVELOPED: "bold magenta",
-    Support.FAILING: "bold white on red",
-    Support.STALE: "dim yellow",
-    Support.OPEN: "yellow",
-    Support.CONTEXT: "dim",
+    Support.SUPPORTED: OK,
+    Support.UNSUPPORTED: f"bold {WARN}",
+    Support.UNDEVELOPED: "bold #ff8cff",
+    Support.FAILING: f"bold {BAD}",
+    Support.STALE: f"italic {WARN}",
+    Support.OPEN: WARN,
+    Support.CONTEXT: MUTED,
 }
 
 
@@ -45,7 +47,7 @@ def node_label(node: GsnNode) -> Text:
     if node.type not in (GsnType.CONTEXT, GsnType.ASSUMPTION, GsnType.JUSTIFICATION):
         label.append(f"[{node.support.value}] ", style=SUPPORT_STYLES[node.support])
     else:
-        label.append(f"({node.type.value}) ", style="dim")
+        label.append(f"({node.type.value}) ", style=MUTED)
     label.append(node.text)
     return label
 
@@ -62,6 +64,14 @@ def jump_target(ref: str | None) -> tuple[str, str] | None:
     if "-" in hazard and hazard[:1].isalpha():
         return ("hazard", hazard)
     return None
+
+
+GAP_COLUMNS = [
+    Col("kind", "Kind", max(len(k.value) for k in GapKind)),
+    Col("item", "Item", 12),
+    Col("message", "What", share=1, minimum=20),
+]
+"""The kind whole (`control-without-evidence` was cut to `control-without-eviden`)."""
 
 
 class CasePane(Vertical):
@@ -93,9 +103,7 @@ class CasePane(Vertical):
         yield tree
         yield Static("Gaps (Enter jumps to the item)", classes="section", id="gaps-heading")
         table: DataTable[str] = DataTable(id="gaps-table", cursor_type="row")
-        table.add_column("Kind", key="kind", width=22)
-        table.add_column("Item", key="item", width=10)
-        table.add_column("What", key="message")
+        fit_columns(table, GAP_COLUMNS, 80)
         yield table
 
     def reload(self) -> None:
@@ -119,6 +127,14 @@ class CasePane(Vertical):
             return
         self.app.call_from_thread(self._show, case, gaps)
 
+    def on_resize(self) -> None:
+        table = self.query_one("#gaps-table", DataTable)
+        at = table.cursor_row
+        if fit_columns(table, GAP_COLUMNS, self.size.width):
+            self._show_gaps()
+            if 0 <= at < table.row_count:
+                table.move_cursor(row=at)  # the same gap under the cursor after a resize
+
     def _show(self, case: SafetyCase, gaps: list[Gap]) -> None:
         self.case, self.gaps = case, gaps
         counts = case.counts()
@@ -138,12 +154,15 @@ class CasePane(Vertical):
         tree.root.expand()
         for child in tree.root.children:
             child.expand()
+        self._show_gaps()
+
+    def _show_gaps(self) -> None:
         table = self.query_one("#gaps-table", DataTable)
         table.clear()
-        for i, gap in enumerate(gaps):
+        for i, gap in enumerate(self.gaps):
             table.add_row(gap.kind.value, gap.item, gap.message, key=str(i))
         self.query_one("#gaps-heading", Static).update(
-            f"Gaps: {len(gaps)} (Enter jumps to the item)"
+            f"Gaps: {len(self.gaps)} (Enter jumps to the item)"
         )
 
     def _grow(

@@ -11,6 +11,7 @@ from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, Vertical
+from textual.content import Content
 from textual.widgets import Button, DataTable, ProgressBar, Static
 from textual.worker import get_current_worker
 
@@ -23,12 +24,14 @@ from safetycase.campaigns import (
 )
 from safetycase.errors import SafetyCaseError
 from safetycase.evidence import DurabilityDetails, Evidence, TemperatureDetails
-from safetycase.evidence_service import EvidenceService
+from safetycase.evidence_service import IMPORT, LOG, RECORD, EvidenceService
 from safetycase.tui.evidence.plots import evidence_plot
 from safetycase.tui.form import FormDialog, FormField
+from safetycase.tui.roles import EVERYTHING, Permissions
 from safetycase.tui.tables import cursor_key, move_cursor_to
+from safetycase.tui.theme import BAD, MUTED, OK, WARN
 
-RESULT_STYLES = {"pass": "bold green", "fail": "bold white on red", "open": "yellow"}
+RESULT_STYLES = {"pass": f"bold {OK}", "fail": f"bold {BAD}", "open": WARN}
 # What a write or a campaign may refuse with: shown as a notification, never a crash.
 REFUSALS = (RegisterError, SafetyCaseError, ValueError)
 
@@ -67,6 +70,7 @@ class EvidencePane(Vertical):
         self.records: list[Evidence] = []
         self.running = False
         self.focus_on: str | None = None
+        self.permissions = EVERYTHING
 
     def compose(self) -> ComposeResult:
         with Horizontal(classes="buttons", id="evidence-actions"):
@@ -87,6 +91,39 @@ class EvidencePane(Vertical):
 
     def on_mount(self) -> None:
         self.reload()
+
+    # --- who may do what ---------------------------------------------------------------
+
+    BUTTON_NEEDS: ClassVar[dict[str, str]] = {
+        "ev-cycle": LOG,
+        "ev-reading": LOG,
+        "ev-durability": LOG,
+        "ev-verify": IMPORT,
+    }
+    """The evidence write each button leads to (a verification campaign imports its records)."""
+
+    def apply_permissions(self, permissions: Permissions) -> None:
+        """Grey what the user may not do, with the reason on the status line and as a tooltip."""
+        self.permissions = permissions
+        reasons: list[str] = []
+        for button_id, needs in self.BUTTON_NEEDS.items():
+            button = self.query_one(f"#{button_id}", Button)
+            refused = not permissions.may_evidence(needs)
+            button.disabled = refused
+            button.tooltip = permissions.why_not_evidence(needs) if refused else None
+            if refused and permissions.why_not_evidence(needs) not in reasons:
+                reasons.append(permissions.why_not_evidence(needs))
+        if reasons and not self.running:
+            self.query_one("#evidence-status", Static).update(Content("; ".join(reasons)))
+
+    def _refused(self, needs: str) -> bool:
+        """Say at once when the user may not do what they asked (True: do nothing more)."""
+        if self.permissions.may_evidence(needs):
+            return False
+        self.app.notify(
+            self.permissions.why_not_evidence(needs), title="Not allowed", severity="warning"
+        )
+        return True
 
     def on_resize(self) -> None:
         self.call_after_refresh(self._plot)
@@ -114,7 +151,7 @@ class EvidencePane(Vertical):
         for r in records:
             result = Text(r.result.value, style=RESULT_STYLES.get(r.result.value, ""))
             if r.stale:
-                result = Text("stale", style="dim")
+                result = Text("stale", style=MUTED)
             table.add_row(r.id, r.kind.value, result, r.title, key=r.id)
         move_cursor_to(table, self.focus_on or (keep.id if keep is not None else None))
         self.focus_on = None
@@ -130,7 +167,7 @@ class EvidencePane(Vertical):
         record = self.selected()
         plot = self.query_one("#evidence-plot", Static)
         if record is None:
-            plot.update(Text("no evidence yet: log a cycle or run a campaign", style="dim"))
+            plot.update(Text("no evidence yet: log a cycle or run a campaign", style=MUTED))
             return
         width = plot.size.width or max(40, self.size.width - 2)
         height = plot.size.height or 10
@@ -144,6 +181,8 @@ class EvidencePane(Vertical):
 
     def action_log_cycle(self) -> None:
         """Log one durability cycle by hand (into a campaign, or a new one)."""
+        if self._refused(LOG):
+            return
         campaigns = self._of(DurabilityDetails)
         choices = (
             ("new", "a new campaign"),
@@ -197,6 +236,8 @@ class EvidencePane(Vertical):
 
     def action_log_reading(self) -> None:
         """Log one temperature reading by hand (into a log, or a new one)."""
+        if self._refused(LOG):
+            return
         logs = self._of(TemperatureDetails)
         choices = (("new", "a new log"), *((g.id, f"{g.id} {g.title[:40]}") for g in logs))
         current = self.selected()
@@ -244,6 +285,8 @@ class EvidencePane(Vertical):
 
     def action_link(self) -> None:
         """Say what the record under the cursor supports: hazards, controls, safety functions."""
+        if self._refused(RECORD):
+            return
         record = self.selected()
         if record is None:
             self.app.notify("No evidence selected", severity="warning")
@@ -286,6 +329,8 @@ class EvidencePane(Vertical):
 
     def action_run_durability(self) -> None:
         """Run a durability campaign on the simulated robot (asks for cycles, load, speed)."""
+        if self._refused(LOG):
+            return
         fields = [
             FormField("cycles", "Cycles", "10"),
             FormField("load", "Load kg", "10"),
@@ -319,7 +364,11 @@ class EvidencePane(Vertical):
         )
 
     def action_run_verification(self) -> None:
-        """Run the supervisor's verification on the simulated plant (asks for runs per function)."""
+        """Run the supervisor's verification on the simulated plant (asks for runs per function).
+
+        It ends by importing the records: a user who may not import is told before it starts."""
+        if self._refused(IMPORT):
+            return
         fields = [FormField("runs", "Runs per function", "3")]
         note = (
             "Fault injection at random times and states for every safety function, against the "

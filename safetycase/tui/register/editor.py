@@ -30,8 +30,12 @@ from hazards.hazard import (
     Person,
 )
 from hazards.method import MethodError, RiskMethod
+from hazards.roles import Action
 from hazards.service import RegisterService
 from safetycase.tui.bands import score_text
+from safetycase.tui.roles import EVERYTHING, Permissions
+from safetycase.tui.tables import Col, fit_columns
+from safetycase.tui.theme import MUTED, WARN
 
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -45,16 +49,16 @@ def formula_text(method: RiskMethod, scores: dict[str, int]) -> str:
 def estimate_line(method: RiskMethod, scores: dict[str, int], what: str) -> Text:
     """`R = 3 × (3 + 3 + 3) = 27 intolerable`, or the method's reason it cannot be scored."""
     if not scores:
-        return Text(f"{what}: no estimate", style="dim")
+        return Text(f"{what}: no estimate", style=MUTED)
     try:
         score = method.score(scores, what)
     except MethodError as exc:
-        return Text(str(exc), style="yellow")
+        return Text(str(exc), style=WARN)
     line = Text(f"{what}: R = {formula_text(method, scores)} = ")
     line.append_text(score_text(method, score))
     band = method.band(score.band)
     if band.requirement:
-        line.append(f" — {band.requirement}", style="dim")
+        line.append(f" — {band.requirement}", style=MUTED)
     return line
 
 
@@ -78,6 +82,15 @@ def enum_select(chosen: StrEnum, widget_id: str) -> Select[str]:
     return Select(options, value=chosen.value, allow_blank=False, id=widget_id, compact=True)
 
 
+CONTROL_COLUMNS = [
+    Col("step", "Step", 11),
+    Col("measure", "Measure", share=3, minimum=16),
+    Col("sf", "Safety function", 15),
+    Col("verification", "Verification", share=2, minimum=12),
+]
+"""Every header whole and the verification on screen (it was pushed off by a long measure)."""
+
+
 class HazardEditor(ModalScreen[Hazard | None]):
     """Edit one hazard (or write a new one); returns the stored hazard, or None when cancelled."""
 
@@ -86,11 +99,19 @@ class HazardEditor(ModalScreen[Hazard | None]):
         Binding("escape", "cancel", "Cancel", id="editor.cancel"),
     ]
 
-    def __init__(self, service: RegisterService, hazard: Hazard | None) -> None:
+    def __init__(
+        self,
+        service: RegisterService,
+        hazard: Hazard | None,
+        permissions: Permissions = EVERYTHING,
+    ) -> None:
         super().__init__()
         self.service = service
         self.method = service.method
         self.hazard = hazard
+        action = Action.ADD if hazard is None else Action.EDIT
+        self.refusal = "" if permissions.may(action) else permissions.why_not(action)
+        """Why this user may not save (empty when they may): the editor is then read-only."""
         self.controls: list[Control] = list(hazard.controls) if hazard else []
 
     # --- layout ------------------------------------------------------------------------
@@ -127,11 +148,15 @@ class HazardEditor(ModalScreen[Hazard | None]):
                 value, id=widget_id, placeholder=placeholder, compact=True, select_on_focus=False
             )
 
+    def heading(self) -> str:
+        """The editor's first line: which hazard, at which revision and status."""
+        h = self.hazard
+        return f"Edit {h.id} (revision {h.revision}, {h.status.value})" if h else "New hazard"
+
     def compose(self) -> ComposeResult:
         h = self.hazard
-        title = f"Edit {h.id} (revision {h.revision}, {h.status.value})" if h else "New hazard"
         with VerticalScroll(id="editor"):
-            yield Static(title, id="editor-title", classes="title")
+            yield Static(self.heading(), id="editor-title", classes="title")
             if h is None:
                 yield from self._field("ID", "", "editor-id", "HZ-016")
             yield from self._field("Title", h.title if h else "", "editor-title-input")
@@ -153,7 +178,7 @@ class HazardEditor(ModalScreen[Hazard | None]):
                 "Controls (ISO 12100 order: design, safeguard, information)", classes="section"
             )
             controls: DataTable[str] = DataTable(id="editor-controls", cursor_type="row")
-            controls.add_columns("Step", "Measure", "Safety function", "Verification")
+            fit_columns(controls, CONTROL_COLUMNS, 80)
             yield controls
             with Horizontal(classes="field"):
                 yield enum_select(ControlStep.SAFEGUARD, "control-step")
@@ -177,12 +202,26 @@ class HazardEditor(ModalScreen[Hazard | None]):
                 yield Button("Cancel (esc)", id="editor-cancel", compact=True)
 
     def on_mount(self) -> None:
+        # Scrolled by moving between fields (each scrolls into view), never focused itself:
+        # focus lands only on something that shows it.
+        self.query_one("#editor", VerticalScroll).can_focus = False
         self._show_controls()
         self.recompute()
         # The title first: a new hazard's ID is offered (the next free one) and can be changed.
         self.query_one("#editor-title-input").focus()
         if self.hazard is None:
             self._offer_id()
+        if self.refusal:
+            self._read_only()
+
+    def _read_only(self) -> None:
+        """Show the hazard without letting the user type what they could not save."""
+        for widget in self.query("Input, Select, TextArea, DataTable, Button"):
+            if widget.id != "editor-cancel":
+                widget.disabled = True
+        self.query_one("#editor-title", Static).update(Content(f"{self.heading()} — read-only"))
+        self._error(f"Read-only: {self.refusal}")
+        self.query_one("#editor-cancel", Button).focus()
 
     @work(thread=True, exclusive=True, group="editor-next-id")
     def _offer_id(self) -> None:
@@ -223,6 +262,14 @@ class HazardEditor(ModalScreen[Hazard | None]):
         self.recompute()
 
     # --- controls ----------------------------------------------------------------------
+
+    def on_resize(self) -> None:
+        table = self.query_one("#editor-controls", DataTable)
+        at = table.cursor_row
+        if fit_columns(table, CONTROL_COLUMNS, self.size.width - 2):
+            self._show_controls()
+            if 0 <= at < table.row_count:
+                table.move_cursor(row=at)
 
     def _show_controls(self) -> None:
         table = self.query_one("#editor-controls", DataTable)
@@ -299,6 +346,9 @@ class HazardEditor(ModalScreen[Hazard | None]):
 
     def action_save(self) -> None:
         """Store the hazard (edit of this revision, or add)."""
+        if self.refusal:
+            self.app.notify(self.refusal, title="Not allowed", severity="warning", markup=False)
+            return
         data = self.content()
         if self.hazard is None:
             hazard_id = self.query_one("#editor-id", Input).value.strip()

@@ -15,11 +15,13 @@ from textual.widgets import DataTable, Static
 from hazards.audit import AuditEvent
 from hazards.errors import RegisterError
 from hazards.hazard import Hazard, HazardStatus, HazardSummary, SignatureMeaning
+from hazards.roles import Action
 from hazards.service import RegisterService
 from safetycase.tui.bands import band_text
 from safetycase.tui.review.event import EventDetail
 from safetycase.tui.review.sign import SignDialog
-from safetycase.tui.tables import cursor_key, move_cursor_to
+from safetycase.tui.roles import EVERYTHING
+from safetycase.tui.tables import Col, cursor_key, fit_columns, move_cursor_to
 
 
 def change_summary(event: AuditEvent) -> str:
@@ -43,6 +45,27 @@ def change_summary(event: AuditEvent) -> str:
     return event.note
 
 
+COLUMNS = [
+    Col("id", "ID", 6),
+    Col("title", "Title", share=4, minimum=12),
+    Col("rev", "Rev", 3),
+    Col("status", "Status", share=1, minimum=9, maximum=17),
+    Col("final", "After controls", 14),
+    Col("by", "By", share=1, minimum=6, maximum=16),
+]
+"""The title takes the room left (`changes-requested`, the longest status, fits whole)."""
+
+
+HISTORY_COLUMNS = [
+    Col("seq", "#", 4),
+    Col("when", "When (UTC)", 19),
+    Col("who", "Who", share=1, minimum=5, maximum=12),
+    Col("action", "Action", share=1, minimum=6, maximum=10),
+    Col("rev", "Rev", 3),
+    Col("what", "What", share=4, minimum=10),
+]
+
+
 class ReviewPane(Vertical):
     """Pending changes (or every hazard) above, the audit history of the selected one below."""
 
@@ -60,20 +83,17 @@ class ReviewPane(Vertical):
         self.only_pending = True
         self.shown_history: str | None = None
         self.events: list[AuditEvent] = []
+        self.permissions = EVERYTHING
+        self.rows: list[HazardSummary] = []
 
     def compose(self) -> ComposeResult:
         yield Static("", id="review-heading", classes="summary")
         pending: DataTable[Text | str] = DataTable(id="review-table", cursor_type="row")
-        pending.add_column("ID", key="id", width=6)
-        pending.add_column("Title", key="title", width=26)
-        pending.add_column("Rev", key="rev", width=3)
-        pending.add_column("Status", key="status", width=10)
-        pending.add_column("After controls", key="final", width=14)
-        pending.add_column("By", key="by")
+        fit_columns(pending, COLUMNS, 80)
         yield pending
         yield Static("History", id="history-heading", classes="section")
         history: DataTable[str] = DataTable(id="history-table", cursor_type="row")
-        history.add_columns("#", "When (UTC)", "Who", "Action", "Rev", "What")
+        fit_columns(history, HISTORY_COLUMNS, 80)
         yield history
 
     def reload(self) -> None:
@@ -91,7 +111,18 @@ class ReviewPane(Vertical):
             return
         self.app.call_from_thread(self._show, rows)
 
+    def on_resize(self) -> None:
+        table = self.query_one("#review-table", DataTable)
+        keep = self.selected_id()
+        if fit_columns(table, COLUMNS, self.size.width) and self.rows:
+            self._show(self.rows)
+            move_cursor_to(table, keep)  # the same hazard under the cursor after a resize
+        history = self.query_one("#history-table", DataTable)
+        if fit_columns(history, HISTORY_COLUMNS, self.size.width) and self.shown_history:
+            self._show_history(self.shown_history, self.events)
+
     def _show(self, rows: list[HazardSummary]) -> None:
+        self.rows = rows
         method = self.service.method
         table = self.query_one("#review-table", DataTable)
         keep, at = self.selected_id(), table.cursor_row
@@ -178,6 +209,12 @@ class ReviewPane(Vertical):
 
     def action_sign(self, meaning: SignatureMeaning) -> None:
         """Open the sign-off dialog on the selected hazard's current revision."""
+        action = Action.ACCEPT if meaning == "accepted" else Action.REVIEW
+        if not self.permissions.may(action):  # said before the dialog, not after the comment
+            self.app.notify(
+                self.permissions.why_not(action), title="Not allowed", severity="warning"
+            )
+            return
         hazard_id = self.selected_id()
         if hazard_id is None:
             self.app.notify("No hazard selected", severity="warning")
