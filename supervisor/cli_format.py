@@ -47,7 +47,8 @@ def fix_flag_help() -> None:
 def progress_on_stderr(what: str, total: int | None = None) -> Iterator[Report]:
     """A progress bar on stderr for the block; the block reports through the yielded callable.
 
-    `total` None is work of unknown length: a spinner and the time elapsed.
+    `total` None is work of unknown length: a spinner and the time elapsed. When the block
+    fails the bar is taken off the screen, so the error stays the one line on stderr.
     """
     columns = (
         SpinnerColumn(),
@@ -65,4 +66,8 @@ def progress_on_stderr(what: str, total: int | None = None) -> Iterator[Report]:
         def report(done: int, of: int, doing: str) -> None:
             bar.update(task, completed=done, total=of, description=f"{what}: {doing}")
 
-        yield report
+        try:
+            yield report
+        except BaseException:
+            bar.transient = True  # Progress.stop() then clears the bar's line
+            raise

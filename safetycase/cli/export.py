@@ -50,7 +50,7 @@ def audit(
     ] = "",
     analyses: Annotated[
         Path | None,
-        typer.Option(help="analyses manifest (FMEA and fault trees; default: the example set)"),
+        typer.Option(help="analyses manifest (FMEA and fault trees; default: the register's)"),
     ] = None,
     rationales: Annotated[
         Path | None,
@@ -76,7 +76,15 @@ def audit(
         fail(f"--out {out}: exists and is not a folder", ExitCode.BAD_INPUT)
     from supervisor.cli_format import progress_on_stderr
 
-    with errors():
+    with errors():  # the named files read first: a bad one is one line, before any progress
+        if analyses is not None:
+            from safetycase.analyses import load_analyses
+
+            load_analyses(analyses)
+        if rationales is not None:
+            from safetycase.completeness import load_rationales
+
+            load_rationales(rationales)
         service = open_service(db, user)
         options = PackOptions(
             document_number=document_number,

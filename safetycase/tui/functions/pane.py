@@ -30,9 +30,18 @@ from safetycase.functional_safety.levels import PerformanceLevel
 from safetycase.functional_safety.records import SfVerdict
 from safetycase.sf_service import EDIT_ROLES, SafetyFunctionService, StoredRecord
 from safetycase.tui.form import FormDialog, FormField
-from safetycase.tui.tables import cursor_key, move_cursor_to
+from safetycase.tui.tables import Col, cursor_key, fit_columns, move_cursor_to
 
 __all__ = ["SafetyFunctionsPane", "describe"]
+
+COLUMNS = [
+    Col("id", "Safety function", 15),
+    Col("rev", "Rev", 3),
+    Col("plr", "PLr", 3),
+    Col("pl", "PL", 3),
+    Col("verdict", "Verdict", 8),
+    Col("problem", "First problem", share=1, minimum=20),
+]
 
 TEXT_FIELDS: tuple[tuple[str, str], ...] = (
     ("name", "Name"),
@@ -48,7 +57,7 @@ TEXT_FIELDS: tuple[tuple[str, str], ...] = (
 def describe(stored: StoredRecord, v: SfVerdict) -> str:
     """The record in full, as plain text: requirements, how PLr and PL were found, problems."""
     r = stored.record
-    lines = [f"{r.id} {r.name} (revision {stored.revision}, {stored.updated_by})"]
+    lines = [f"{r.id} {r.name}: revision {stored.revision}, by {stored.updated_by}"]
     if r.example:
         lines.append("EXAMPLE record: to be reviewed")
     for key, label in TEXT_FIELDS[1:5]:
@@ -79,9 +88,9 @@ class SafetyFunctionsPane(Vertical):
     """PLr vs PL per safety function, the selected record, and its edits."""
 
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("e", "edit", "Edit record", id="functions.edit"),
-        Binding("p", "enter_plr", "Enter PLr", id="functions.plr"),
-        Binding("s", "subsystems", "Subsystems file", id="functions.subsystems"),
+        Binding("e", "edit", "Edit", id="functions.edit"),
+        Binding("p", "enter_plr", "PLr", id="functions.plr"),
+        Binding("s", "subsystems", "Subsystems", id="functions.subsystems"),
         Binding("r", "reload", "Reload", id="functions.reload"),
     ]
 
@@ -96,12 +105,7 @@ class SafetyFunctionsPane(Vertical):
     def compose(self) -> ComposeResult:
         yield Static("", id="functions-summary")
         table: DataTable[str] = DataTable(id="functions-table", cursor_type="row")
-        table.add_column("Safety function", key="id", width=14)
-        table.add_column("Rev", key="rev", width=4)
-        table.add_column("PLr", key="plr", width=4)
-        table.add_column("PL", key="pl", width=4)
-        table.add_column("Verdict", key="verdict", width=9)
-        table.add_column("First problem", key="problem")
+        fit_columns(table, COLUMNS, 80)
         yield table
         yield Static("", id="functions-detail", markup=False)
 
@@ -121,13 +125,32 @@ class SafetyFunctionsPane(Vertical):
             return
         self.app.call_from_thread(self._show, rows, refused)
 
+    def on_resize(self) -> None:
+        table = self.query_one("#functions-table", DataTable)
+        if fit_columns(table, COLUMNS, self.size.width) and self.rows:
+            keep = cursor_key(table)
+            self._fill(table)
+            move_cursor_to(table, keep)
+
     def _show(self, rows: list[tuple[StoredRecord, SfVerdict]], refused: str | None) -> None:
         self.refused = refused
         table = self.query_one("#functions-table", DataTable)
         keep = cursor_key(table)
-        table.clear()
         self.rows = {s.record.id: (s, v) for s, v in rows}
-        for s, v in rows:
+        self._fill(table)
+        shown = sum(v.meets for _, v in rows)
+        self.query_one("#functions-summary", Static).update(
+            f"{len(rows)} safety functions: PL ≥ PLr shown for {shown}. " + self._editing_note()
+        )
+        self.refresh_bindings()
+        if keep is not None:
+            move_cursor_to(table, keep)
+        self.loaded = True
+        self._detail()
+
+    def _fill(self, table: DataTable[str]) -> None:
+        table.clear()
+        for s, v in self.rows.values():
             plr = v.plr.plr.value if v.plr else "-"
             pl = v.result.pl.value if v.result and v.result.pl else "-"
             verdict = "PL ≥ PLr" if v.meets else "gap"
@@ -140,15 +163,6 @@ class SafetyFunctionsPane(Vertical):
                 v.problems[0] if v.problems else "",
                 key=s.record.id,
             )
-        shown = sum(v.meets for _, v in rows)
-        self.query_one("#functions-summary", Static).update(
-            f"{len(rows)} safety functions: PL ≥ PLr shown for {shown}. " + self._editing_note()
-        )
-        self.refresh_bindings()
-        if keep is not None:
-            move_cursor_to(table, keep)
-        self.loaded = True
-        self._detail()
 
     def _editing_note(self) -> str:
         reason = self.refused

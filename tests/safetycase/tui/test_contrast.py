@@ -22,7 +22,7 @@ from tests.safetycase.tui.pilot import press_each, press_settled, settle, until
 
 pytestmark = pytest.mark.timeout(240)
 
-SCREENS = ("1", "2", "4", "5", "6", "7")
+SCREENS = ("1", "2", "4", "5", "6", "7", "8")
 """The tabs drawn without the robot (the device screen has its own test: it starts one)."""
 
 

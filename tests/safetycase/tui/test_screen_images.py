@@ -100,6 +100,9 @@ async def test_every_screen_is_drawn_whole(
         await press_settled(pilot, "7")
         await until(pilot, lambda: bool(app.query_one("#fmea-table", DataTable).row_count))
         problems += await shoot(app, pilot, folder, "analyses")
+        await press_settled(pilot, "8")
+        await until(pilot, lambda: bool(app.query_one("#functions-table", DataTable).row_count))
+        problems += await shoot(app, pilot, folder, "functions")
         await press_each(pilot, "1", "enter")
         await until(pilot, lambda: isinstance(app.screen, HazardEditor))
         problems += await shoot(app, pilot, folder, "hazard-editor")
@@ -117,4 +120,4 @@ async def test_every_screen_is_drawn_whole(
         await until(pilot, lambda: isinstance(app.screen, HelpScreen))
         problems += await shoot(app, pilot, folder, "help")
     assert not problems, "\n".join(problems)
-    assert len(list(folder.glob(f"*-{size[0]}x{size[1]}.svg"))) == 11
+    assert len(list(folder.glob(f"*-{size[0]}x{size[1]}.svg"))) == 12
