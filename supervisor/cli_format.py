@@ -69,5 +69,5 @@ def progress_on_stderr(what: str, total: int | None = None) -> Iterator[Report]:
         try:
             yield report
         except BaseException:
-            bar.transient = True  # Progress.stop() then clears the bar's line
+            bar.live.transient = True  # Progress.stop() then clears the bar's line
             raise
