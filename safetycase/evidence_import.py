@@ -335,10 +335,7 @@ def _verification_draft(
     ):
         if not isinstance(value, str) or not value:
             raise InvalidEvidence(f"{at}: field {field}: expected a string")
-    for field in ("runs", "passes"):
-        value = rec.get(field)
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise InvalidEvidence(f"{at}: field {field}: expected an integer, got {value!r}")
+    _check_runs(rec, at)
     worst = {field: _optional_number(rec, field, at) for field in _WORST}
     key = f"verify:{rec_version}:{rec_stamp}:{sf}:{run}"
     try:
@@ -354,24 +351,10 @@ def _verification_draft(
             states_covered=rec.get("states_covered") or {},
         )
     except ValidationError as exc:
-        first = exc.errors()[0]
-        field = ".".join(str(p) for p in first["loc"])
-        raise InvalidEvidence(f"{at}: field {field}: {first['msg']}") from None
-    return (
-        key,
-        validated(
-            EvidenceDraft,
-            at,
-            title=f"Verification of {sf}: fault injection against the simulated plant",
-            details=details,
-            software_version=str(rec_version),
-            config_hash=str(rec_stamp),
-            safety_functions=(str(sf), *links.safety_functions),
-            hazards=links.hazards,
-            controls=links.controls,
-            source=key,
-            observed_at=str(data.get("generated_at") or ""),
-        ),
+        raise InvalidEvidence(_first_field_error(exc, at)) from None
+    title = f"Verification of {sf}: fault injection against the simulated plant"
+    return key, _verify_draft(
+        data, at, key, title, details, str(rec_version), str(rec_stamp), links
     )
 
 
@@ -388,10 +371,7 @@ def _recovery_draft(
     for field in ("kind", "safety_function"):
         if not isinstance(rec.get(field), str):
             raise InvalidEvidence(f"{at}: field {field}: expected a string")
-    for field in ("runs", "passes"):
-        value = rec.get(field)
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise InvalidEvidence(f"{at}: field {field}: expected an integer, got {value!r}")
+    _check_runs(rec, at)
     states = rec.get("states_covered") or []
     if not isinstance(states, list) or not all(isinstance(s, str) for s in states):
         raise InvalidEvidence(f"{at}: field states_covered: expected a list of state names")
@@ -409,27 +389,51 @@ def _recovery_draft(
             ),
         )
     except ValidationError as exc:
-        first = exc.errors()[0]
-        field = ".".join(str(p) for p in first["loc"])
-        raise InvalidEvidence(f"{at}: field {field}: {first['msg']}") from None
-    return (
-        key,
-        validated(
-            EvidenceDraft,
-            at,
-            title=(
-                f"Recovery from {details.fault_kind} ({details.safety_function}'s stop) to the "
-                "seat: the documented recovery against the simulated plant"
-            ),
-            details=details,
-            software_version=str(version),
-            config_hash=str(stamp),
-            safety_functions=(details.safety_function, *links.safety_functions),
-            hazards=links.hazards,
-            controls=links.controls,
-            source=key,
-            observed_at=str(data.get("generated_at") or ""),
-        ),
+        raise InvalidEvidence(_first_field_error(exc, at)) from None
+    title = (
+        f"Recovery from {details.fault_kind} ({details.safety_function}'s stop) to the seat: "
+        "the documented recovery against the simulated plant"
+    )
+    return key, _verify_draft(data, at, key, title, details, str(version), str(stamp), links)
+
+
+def _check_runs(rec: Mapping[str, Any], at: str) -> None:
+    """`runs` and `passes` are integers (not booleans)."""
+    for field in ("runs", "passes"):
+        value = rec.get(field)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise InvalidEvidence(f"{at}: field {field}: expected an integer, got {value!r}")
+
+
+def _first_field_error(exc: ValidationError, at: str) -> str:
+    first = exc.errors()[0]
+    field = ".".join(str(p) for p in first["loc"])
+    return f"{at}: field {field}: {first['msg']}"
+
+
+def _verify_draft(
+    data: Mapping[str, Any],
+    at: str,
+    key: str,
+    title: str,
+    details: VerificationDetails | RecoveryDetails,
+    version: str,
+    stamp: str,
+    links: Links,
+) -> EvidenceDraft:
+    """A campaign record of verify's document, for the safety function it exercised."""
+    return validated(
+        EvidenceDraft,
+        at,
+        title=title,
+        details=details,
+        software_version=version,
+        config_hash=stamp,
+        safety_functions=(details.safety_function, *links.safety_functions),
+        hazards=links.hazards,
+        controls=links.controls,
+        source=key,
+        observed_at=str(data.get("generated_at") or ""),
     )
 
 

@@ -135,3 +135,20 @@ def sf_record(sf: str, runs: int = 5, passes: int = 5) -> dict[str, Any]:
         "worst_reaction_latency_s": 0.0,
         "worst_travel_after_stop_mm": 0.4,
     }
+
+
+# A safety function carried by one two-channel Category 3 subsystem (`sf edit --subsystems`).
+DC = {"fraction": 0.9, "basis": "entered", "source": "test: cross-monitoring"}
+ONE_CHANNEL_CAT3 = [
+    {
+        "name": "two-channel stop",
+        "category": "3",
+        "channels": [
+            [{"name": "A", "mttfd_years": 60.0, "mttfd_source": "test", "dc": DC}],
+            [{"name": "B", "mttfd_years": 60.0, "mttfd_source": "test", "dc": DC}],
+        ],
+        "ccf": [
+            {"measure": m, "how": "test"} for m in ("separation", "diversity", "protection", "emc")
+        ],
+    }
+]

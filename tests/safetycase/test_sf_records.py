@@ -18,23 +18,9 @@ from safetycase.functional_safety.errors import FunctionalSafetyError
 from safetycase.functional_safety.levels import PerformanceLevel
 from safetycase.functional_safety.records import example_records
 from safetycase.sf_service import SafetyFunctionService
-from tests.safetycase.conftest import sf_record, verify_json
+from tests.safetycase.conftest import ONE_CHANNEL_CAT3, sf_record, verify_json
 
 runner = CliRunner()
-DC = {"fraction": 0.9, "basis": "entered", "source": "test: cross-monitoring"}
-ONE_CHANNEL_CAT3 = [
-    {
-        "name": "two-channel stop",
-        "category": "3",
-        "channels": [
-            [{"name": "A", "mttfd_years": 60.0, "mttfd_source": "test", "dc": DC}],
-            [{"name": "B", "mttfd_years": 60.0, "mttfd_source": "test", "dc": DC}],
-        ],
-        "ccf": [
-            {"measure": m, "how": "test"} for m in ("separation", "diversity", "protection", "emc")
-        ],
-    }
-]
 
 
 @pytest.fixture

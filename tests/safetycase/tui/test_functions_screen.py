@@ -13,24 +13,10 @@ from safetycase.sf_service import SafetyFunctionService
 from safetycase.tui.app import RiseguardApp
 from safetycase.tui.form import FormDialog
 from safetycase.tui.functions.pane import SafetyFunctionsPane
+from tests.safetycase.conftest import ONE_CHANNEL_CAT3
 from tests.safetycase.tui.pilot import notifications, press_settled, settle, until
 
 pytestmark = pytest.mark.timeout(90)
-
-DC = {"fraction": 0.9, "basis": "entered", "source": "test: cross-monitoring"}
-TWO_CHANNELS = [
-    {
-        "name": "two-channel stop",
-        "category": "3",
-        "channels": [
-            [{"name": "A", "mttfd_years": 60.0, "mttfd_source": "test", "dc": DC}],
-            [{"name": "B", "mttfd_years": 60.0, "mttfd_source": "test", "dc": DC}],
-        ],
-        "ccf": [
-            {"measure": m, "how": "test"} for m in ("separation", "diversity", "protection", "emc")
-        ],
-    }
-]
 
 
 def _cell(table: DataTable[str], row: str, column: str) -> str:
@@ -58,7 +44,7 @@ async def test_plr_against_pl_is_shown_and_the_record_is_edited_from_the_screen(
         await settle(pilot)
         assert "SF-STROKE" in str(app.query_one("#functions-detail", Static).render())
         path = tmp_path / "subsystems.json"
-        path.write_text(json.dumps(TWO_CHANNELS), encoding="utf-8")
+        path.write_text(json.dumps(ONE_CHANNEL_CAT3), encoding="utf-8")
         await pilot.press("s")
         await settle(pilot)
         assert isinstance(app.screen, FormDialog)
