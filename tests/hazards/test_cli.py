@@ -192,8 +192,10 @@ def test_import_of_a_bad_file_lists_every_problem_and_exits_2(run: Run, tmp_path
 
 
 def test_audit_verify_exit_codes(run: Run, sqlite_url: str) -> None:
-    ok = run("audit", "verify")  # 22, and the EXAMPLE FMEA's 17 rows and 3 trees (issue 17)
-    assert ok.exit_code == 0 and ok.stdout.strip() == "audit trail intact: 42 events"
+    # the register's 22 events: a check writes nothing, so the EXAMPLE FMEA and trees (issue 17)
+    # are seeded by the first command that reads them, never by `audit verify`
+    ok = run("audit", "verify")
+    assert ok.exit_code == 0 and ok.stdout.strip() == "audit trail intact: 22 events"
     engine = raw_engine(sqlite_url)
     with engine.begin() as conn:
         conn.execute(text("UPDATE hz_audit SET note = 'nothing to see' WHERE seq = 4"))

@@ -57,9 +57,23 @@ def test_no_flag_shows_a_value_type_and_every_choice_is_whole(app: typer.Typer) 
     assert not problems, "\n".join(problems)
 
 
+def _shown_from_bash(program: str) -> str:
+    """`PROGRAM --show-completion` run from bash: typer detects the shell it runs in (the
+    argument after the flag is not read), so the test runs it where a user would."""
+    exe = Path(sys.executable).parent / program
+    done = subprocess.run(
+        ["bash", "-c", f"'{exe}' --show-completion"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
 def test_show_completion_prints_a_script_and_completion_answers() -> None:
-    result = runner.invoke(riseguard, ["--show-completion", "bash"])
-    assert result.exit_code == 0 and "_riseguard_completion" in result.output
+    assert "_riseguard_completion" in _shown_from_bash("riseguard")
     exe = Path(sys.executable).parent / "riseguard"
     env = {**os.environ, "_RISEGUARD_COMPLETE": "complete_bash"}
     for words, cword, expected in (
@@ -79,5 +93,4 @@ def test_show_completion_prints_a_script_and_completion_answers() -> None:
 
 
 def test_the_supervisor_has_completion_too() -> None:
-    result = runner.invoke(supervisor, ["--show-completion", "bash"])
-    assert result.exit_code == 0 and "_riseguard_supervisor_completion" in result.output
+    assert "_riseguard_supervisor_completion" in _shown_from_bash("riseguard-supervisor")

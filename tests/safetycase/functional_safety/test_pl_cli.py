@@ -30,8 +30,9 @@ def _json(*args: str) -> Any:
 
 
 def test_pl_loads_no_heavy_stack() -> None:
-    """`riseguard pl` needs neither the database, the optimiser, the UI nor the supervisor."""
-    heavy = {"sqlalchemy", "scipy", "textual", "matplotlib", "numpy", "supervisor"}
+    """`riseguard pl` needs neither the database, the optimiser, the UI nor the supervisor (of
+    which only `supervisor.cli_format`, the help and progress format both CLIs share, loads)."""
+    heavy = {"sqlalchemy", "scipy", "textual", "matplotlib", "numpy", "statemachine"}
     code = (
         "import json, sys\n"
         "from safetycase.cli import app\n"
@@ -42,9 +43,12 @@ def test_pl_loads_no_heavy_stack() -> None:
         "except SystemExit as e:\n"
         "    assert e.code in (0, None), e.code\n"
         "print(json.dumps(sorted({m.split('.')[0] for m in sys.modules})))\n"
+        "print(json.dumps(sorted(m for m in sys.modules if m.startswith('supervisor.'))))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert set(json.loads(out.stdout.strip().splitlines()[-1])) & heavy == set()
+    *_, top, supervised = out.stdout.strip().splitlines()
+    assert set(json.loads(top)) & heavy == set()
+    assert json.loads(supervised) in ([], ["supervisor.cli_format"])
 
 
 def test_pl_is_registered_lazily() -> None:

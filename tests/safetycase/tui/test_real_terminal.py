@@ -136,6 +136,7 @@ def test_stop_and_hold_to_run_recover_in_a_real_terminal(tmux: Tmux) -> None:
     tmux.keys("C-q")
 
 
+@pytest.mark.slow  # timing: on a loaded machine the first paint can come after the 10 s toast
 def test_a_10_s_notification_goes_after_about_10_s_on_a_screen_that_does_not_change(
     tmp_path: Path,
 ) -> None:
