@@ -174,7 +174,7 @@ class RiseguardApp(App[None]):
         Textual removes an expired toast but redraws only what changed under it, and on a
         screen where nothing else changes the toast stayed drawn for minutes (issue 19)."""
         shown = len(self._notifications)
-        if shown < self._toasts_shown:
+        if shown < self._toasts_shown and self.screen_stack:  # none while the app shuts down
             self.screen.refresh(repaint=True, layout=True)
             self.refresh(repaint=True)
         self._toasts_shown = shown

@@ -62,7 +62,8 @@ def _shown_from_bash(program: str) -> str:
     argument after the flag is not read), so the test runs it where a user would."""
     exe = Path(sys.executable).parent / program
     done = subprocess.run(
-        ["bash", "-c", f"'{exe}' --show-completion"],
+        # a second command keeps bash from exec'ing the program, so bash is its parent
+        ["bash", "-c", f"'{exe}' --show-completion; true"],
         capture_output=True,
         text=True,
         timeout=60,
